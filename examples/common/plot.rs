@@ -1,0 +1,252 @@
+//! Minimal line and scatter plots to PNG with plotters, using a font shipped with the
+//! examples (no system font libraries needed).
+
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::prelude::*;
+use std::error::Error;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| "invalid font")
+            .expect("the shipped font is valid");
+    });
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mark {
+    /// A polyline.
+    Line,
+    /// Circles at the points.
+    Points,
+    /// Both.
+    LinePoints,
+    /// A dashed polyline (for fits and references).
+    Dashed,
+}
+
+/// One labelled data series.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// `(x, y)` points.
+    pub points: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pub mark: Mark,
+}
+
+impl Series {
+    /// A series from a label, points and mark.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, mark: Mark) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            mark,
+        }
+    }
+}
+
+/// A 2D plot: title, axis labels, log axes, series.
+#[derive(Debug, Clone)]
+pub struct Plot {
+    /// Title at the top.
+    pub title: String,
+    /// Label of the x axis (with units).
+    pub x_label: String,
+    /// Label of the y axis (with units).
+    pub y_label: String,
+    /// Logarithmic x axis.
+    pub log_x: bool,
+    /// Logarithmic y axis.
+    pub log_y: bool,
+    /// The data.
+    pub series: Vec<Series>,
+    /// Optional fixed x range.
+    pub x_range: Option<(f64, f64)>,
+    /// Optional fixed y range.
+    pub y_range: Option<(f64, f64)>,
+}
+
+impl Plot {
+    /// An empty plot with linear axes.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            log_x: false,
+            log_y: false,
+            series: Vec::new(),
+            x_range: None,
+            y_range: None,
+        }
+    }
+
+    /// Sets both log flags.
+    pub fn log_log(mut self) -> Self {
+        self.log_x = true;
+        self.log_y = true;
+        self
+    }
+
+    /// Adds a series.
+    pub fn with(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+
+    fn data_range(&self, pick: impl Fn(&(f64, f64)) -> f64, log: bool) -> (f64, f64) {
+        let values = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(&pick))
+            .filter(|v| v.is_finite() && (!log || *v > 0.0));
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        if !lo.is_finite() {
+            return if log { (0.1, 10.0) } else { (0.0, 1.0) };
+        }
+        if log {
+            let (lo, hi) = if lo == hi {
+                (lo / 2.0, hi * 2.0)
+            } else {
+                (lo, hi)
+            };
+            (lo / 1.25, hi * 1.25)
+        } else {
+            let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
+            (lo - pad, hi + pad)
+        }
+    }
+
+    /// Renders the plot to a PNG file of `width` x `height` pixels.
+    pub fn write_png(&self, path: &Path, width: u32, height: u32) -> Result<(), Box<dyn Error>> {
+        register_font();
+        let (x0, x1) = self
+            .x_range
+            .unwrap_or_else(|| self.data_range(|p| p.0, self.log_x));
+        let (y0, y1) = self
+            .y_range
+            .unwrap_or_else(|| self.data_range(|p| p.1, self.log_y));
+        match (self.log_x, self.log_y) {
+            (false, false) => self.draw(path, width, height, x0..x1, y0..y1),
+            (true, false) => self.draw(path, width, height, (x0..x1).log_scale(), y0..y1),
+            (false, true) => self.draw(path, width, height, x0..x1, (y0..y1).log_scale()),
+            (true, true) => self.draw(
+                path,
+                width,
+                height,
+                (x0..x1).log_scale(),
+                (y0..y1).log_scale(),
+            ),
+        }
+    }
+
+    fn draw<X, Y>(
+        &self,
+        path: &Path,
+        width: u32,
+        height: u32,
+        x: X,
+        y: Y,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        X: AsRangedCoord<Value = f64>,
+        Y: AsRangedCoord<Value = f64>,
+        X::CoordDescType: ValueFormatter<f64>,
+        Y::CoordDescType: ValueFormatter<f64>,
+    {
+        let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x, y)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        for (index, series) in self.series.iter().enumerate() {
+            let color = Palette99::pick(index).to_rgba();
+            let points: Vec<(f64, f64)> = series
+                .points
+                .iter()
+                .copied()
+                .filter(|(a, b)| {
+                    a.is_finite()
+                        && b.is_finite()
+                        && (!self.log_x || *a > 0.0)
+                        && (!self.log_y || *b > 0.0)
+                })
+                .collect();
+            let legend_color = color;
+            match series.mark {
+                Mark::Line | Mark::LinePoints => {
+                    chart
+                        .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))?
+                        .label(&series.label)
+                        .legend(move |(x, y)| {
+                            PathElement::new(
+                                vec![(x, y), (x + 20, y)],
+                                legend_color.stroke_width(2),
+                            )
+                        });
+                    if series.mark == Mark::LinePoints {
+                        chart.draw_series(
+                            points.iter().map(|p| Circle::new(*p, 3, color.filled())),
+                        )?;
+                    }
+                }
+                Mark::Dashed => {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            points.clone(),
+                            8,
+                            5,
+                            color.stroke_width(2),
+                        ))?
+                        .label(&series.label)
+                        .legend(move |(x, y)| {
+                            PathElement::new(
+                                vec![(x, y), (x + 20, y)],
+                                legend_color.stroke_width(1),
+                            )
+                        });
+                }
+                Mark::Points => {
+                    chart
+                        .draw_series(points.iter().map(|p| Circle::new(*p, 3, color.filled())))?
+                        .label(&series.label)
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 3, legend_color.filled()));
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    }
+}

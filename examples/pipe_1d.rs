@@ -1,0 +1,207 @@
+//! The paper's 1D pipe (section 3, Table 1, Figure 2), any case from the command line.
+//!
+//! ```text
+//! cargo run --release --example pipe_1d                      # Table 1
+//! cargo run --release --example pipe_1d -- --dx 0.06 --omega 100 --out out/case
+//! ```
+//!
+//! Writes `profile.csv` (position, SPH and exact pressure) and `figure2.png` into the
+//! output folder, and prints as its last line:
+//!
+//! `eps_wave=.. eps_domain=.. rms=.. max=.. steps=.. particles=.. interactions=.. wall_s=..`
+
+mod common;
+
+use clap::{Parser, ValueEnum};
+use common::plot::{Mark, Plot, Series};
+use sph_acoustics::{
+    AllPairs, CubicSpline, Integrator, LeapFrog, Linearisation, Pipe1d, PredictorCorrector, Role,
+};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Time integrators offered on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum IntegratorName {
+    /// Symplectic kick-drift-kick leap-frog (default).
+    LeapFrog,
+    /// Liu & Liu predictor-corrector leap-frog.
+    PredictorCorrector,
+}
+
+/// Density factors of the equations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LinearisationName {
+    /// The paper's eqs (10)-(11), moving particles.
+    Paper,
+    /// Strictly linear, fixed particles.
+    Strict,
+}
+
+/// Runs the paper's 1D pipe and compares it with the exact solution.
+#[derive(Debug, Parser)]
+#[command(about, long_about = None)]
+struct Args {
+    /// Particle spacing dx (m).
+    #[arg(long, default_value_t = 0.04)]
+    dx: f64,
+    /// Smoothing length over spacing, h/dx.
+    #[arg(long, default_value_t = 3.25)]
+    h_ratio: f64,
+    /// Courant number C = c0 dt / h.
+    #[arg(long, default_value_t = 0.05)]
+    courant: f64,
+    /// Angular frequency w (rad/s).
+    #[arg(long, default_value_t = 50.0)]
+    omega: f64,
+    /// Pressure amplitude pA (Pa).
+    #[arg(long, default_value_t = 50.0)]
+    amplitude: f64,
+    /// End time (s).
+    #[arg(long, default_value_t = 0.1)]
+    t_end: f64,
+    /// Time integrator.
+    #[arg(long, value_enum, default_value_t = IntegratorName::LeapFrog)]
+    integrator: IntegratorName,
+    /// Density factors of the equations.
+    #[arg(long, value_enum, default_value_t = LinearisationName::Paper)]
+    linearisation: LinearisationName,
+    /// Output folder for profile.csv and figure2.png.
+    #[arg(long, default_value = "out/pipe_1d")]
+    out: PathBuf,
+    /// Skip the CSV and PNG output (timing runs).
+    #[arg(long)]
+    no_output: bool,
+}
+
+/// Pressure profile and summary of one run.
+struct Outcome {
+    profile: Vec<[f64; 3]>,
+    errors: sph_acoustics::ErrorNorms,
+    stats: sph_acoustics::RunStats,
+    wall_s: f64,
+}
+
+fn run<I: Integrator<f64, 1>>(pipe: &Pipe1d, integrator: I) -> sph_acoustics::Result<Outcome> {
+    let start = Instant::now();
+    let mut sim = pipe.build_with(CubicSpline, AllPairs, integrator)?;
+    let stats = sim.run(pipe.t_end)?;
+    let wall_s = start.elapsed().as_secs_f64();
+    let errors = pipe.errors(&sim);
+    let exact = pipe.solution::<f64>();
+    let particles = sim.particles();
+    let profile = (0..particles.len())
+        .filter(|&i| particles.role()[i] == Role::Fluid)
+        .map(|i| {
+            let x = particles.x()[i][0];
+            [x, sim.pressure(i), exact.pressure(x, sim.t())]
+        })
+        .collect();
+    Ok(Outcome {
+        profile,
+        errors,
+        stats,
+        wall_s,
+    })
+}
+
+fn write_outputs(
+    args: &Args,
+    pipe: &Pipe1d,
+    outcome: &Outcome,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let dir = common::out_dir(&args.out)?;
+    let csv = dir.join("profile.csv");
+    common::write_csv(
+        &csv,
+        &["x_m", "p_sph_pa", "p_exact_pa"],
+        outcome.profile.iter().map(|r| r.to_vec()),
+    )?;
+    let front = pipe.solution::<f64>().front(pipe.t_end);
+    let x_hi = (front * 1.15)
+        .min(pipe.x_max)
+        .max(pipe.x_source_end + 4.0 * pipe.dx);
+    let shown = |r: &&[f64; 3]| r[0] <= x_hi;
+    // The paper plots every 12th SPH particle so that the exact line stays visible.
+    let sph: Vec<(f64, f64)> = outcome
+        .profile
+        .iter()
+        .filter(shown)
+        .step_by(12)
+        .map(|r| (r[0], r[1]))
+        .collect();
+    let exact: Vec<(f64, f64)> = outcome
+        .profile
+        .iter()
+        .filter(shown)
+        .map(|r| (r[0], r[2]))
+        .collect();
+    let a = pipe.amplitude.abs().max(f64::MIN_POSITIVE);
+    let mut plot = Plot::new(
+        format!(
+            "Pressure at t = {} s (pA = {} Pa, w = {} rad/s, dx = {} m, C = {})",
+            pipe.t_end, pipe.amplitude, pipe.omega, pipe.dx, pipe.courant
+        ),
+        "x (m)",
+        "p (Pa)",
+    )
+    .with(Series::new("exact", exact, Mark::Line))
+    .with(Series::new("SPH (every 12th particle)", sph, Mark::Points));
+    plot.x_range = Some((pipe.x_source_end, x_hi));
+    plot.y_range = Some((-1.35 * a, 1.35 * a));
+    let png = dir.join("figure2.png");
+    plot.write_png(&png, 1000, 600)?;
+    println!("wrote {} and {}", csv.display(), png.display());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let pipe = Pipe1d {
+        dx: args.dx,
+        h_ratio: args.h_ratio,
+        courant: args.courant,
+        omega: args.omega,
+        amplitude: args.amplitude,
+        t_end: args.t_end,
+        linearisation: match args.linearisation {
+            LinearisationName::Paper => Linearisation::Paper,
+            LinearisationName::Strict => Linearisation::Strict,
+        },
+        ..Pipe1d::table1()
+    };
+    let outcome = match args.integrator {
+        IntegratorName::LeapFrog => run(&pipe, LeapFrog::new()),
+        IntegratorName::PredictorCorrector => run(&pipe, PredictorCorrector::new()),
+    };
+    let outcome = match outcome {
+        Ok(outcome) => outcome,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if !args.no_output {
+        if let Err(e) = write_outputs(&args, &pipe, &outcome) {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    let e = &outcome.errors;
+    let s = &outcome.stats;
+    println!(
+        "{}",
+        common::summary_line(&[
+            ("eps_wave", common::sci(e.eps_wave)),
+            ("eps_domain", common::sci(e.eps_domain)),
+            ("rms", common::sci(e.rms)),
+            ("max", common::sci(e.max)),
+            ("steps", s.steps.to_string()),
+            ("particles", s.particles.to_string()),
+            ("interactions", s.interactions.to_string()),
+            ("wall_s", format!("{:.4}", outcome.wall_s)),
+        ])
+    );
+    ExitCode::SUCCESS
+}

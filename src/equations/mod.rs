@@ -1,0 +1,75 @@
+//! The acoustic equations: rates of change of the fields from particles and neighbours.
+//!
+//! An [`AcousticEquations`] evaluates the two rates the integrators need, separately so
+//! that a symplectic integrator can interleave them:
+//!
+//! - the density rate $d(\delta\rho_i)/dt$ (continuity),
+//! - the velocity rate $d\mathbf u_i/dt$ (momentum),
+//!
+//! and the equation of state $p(\delta\rho)$. [`LinearAcoustics`] is the paper's
+//! eqs (10)-(12).
+
+mod linear_acoustics;
+
+pub use linear_acoustics::{LinearAcoustics, Linearisation};
+
+use crate::kernel::Kernel;
+use crate::neighbor::NeighborList;
+use crate::particles::Particles;
+use crate::scalar::Real;
+
+/// The rates of change of the acoustic fields.
+///
+/// Both rate methods write one entry per particle into `out` (rows of driven particles
+/// are written as zero) and return the number of pair interactions evaluated. They read
+/// `neighbors` as built for the current positions (or a superset of them: pairs beyond
+/// the kernel support contribute nothing).
+///
+/// # Example: the rates of a two-particle system
+///
+/// ```
+/// use sph_acoustics::*;
+///
+/// let eq = LinearAcoustics::new(1.0_f64, 340.0).unwrap();
+/// let mut particles = Particles::<f64, 1>::at_rest(vec![[0.0], [0.1]], 0.1, vec![Role::Fluid; 2]).unwrap();
+/// particles.fields_mut().drho[0] = 1e-4; // a small overpressure at particle 0
+/// let mut neighbors = NeighborList::new();
+/// AllPairs.find(particles.x(), 0.26, &mut neighbors);
+///
+/// let mut du_dt = vec![[0.0]; 2];
+/// let pairs = eq.velocity_rate(&CubicSpline, 0.13, &particles, &neighbors, &mut du_dt);
+/// assert_eq!(pairs, 2);
+/// // The overpressure pushes the particles apart, with equal and opposite forces.
+/// assert!(du_dt[0][0] < 0.0 && du_dt[1][0] > 0.0);
+/// assert!((du_dt[0][0] + du_dt[1][0]).abs() < 1e-12);
+/// ```
+pub trait AcousticEquations<T: Real, const D: usize> {
+    /// Acoustic pressure `p` (Pa) of a density perturbation `drho` (kg/m^D).
+    fn pressure(&self, drho: T) -> T;
+
+    /// Whether particles move with their velocity (`dx/dt = u`). Strictly linear
+    /// acoustics keeps them fixed.
+    fn advects(&self) -> bool {
+        true
+    }
+
+    /// Writes `d(drho)/dt` (kg m^-D s^-1) of every particle into `out`.
+    fn density_rate<K: Kernel<T, D>>(
+        &self,
+        kernel: &K,
+        h: T,
+        particles: &Particles<T, D>,
+        neighbors: &NeighborList,
+        out: &mut [T],
+    ) -> u64;
+
+    /// Writes `du/dt` (m/s^2) of every particle into `out`.
+    fn velocity_rate<K: Kernel<T, D>>(
+        &self,
+        kernel: &K,
+        h: T,
+        particles: &Particles<T, D>,
+        neighbors: &NeighborList,
+        out: &mut [[T; D]],
+    ) -> u64;
+}

@@ -1,0 +1,112 @@
+//! The crate's error type.
+//!
+//! Every fallible operation returns [`Result<T>`](crate::Result). Variants carry structured
+//! fields (names, values, limits, where a run failed) so that callers can react to them
+//! without parsing messages. Values are reported as `f64` whatever the scalar type.
+
+use thiserror::Error as ThisError;
+
+/// Everything that can go wrong when building or running a simulation.
+#[derive(Debug, Clone, PartialEq, ThisError)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter is out of its valid range (non-positive, non-finite, inconsistent).
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParameter {
+        /// Name of the parameter, as in the API (`dx`, `h`, `c0`, ...).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What the valid range is.
+        reason: &'static str,
+    },
+
+    /// Two arrays that must have one entry per particle have different lengths.
+    #[error("length mismatch: `{name}` has {found} entries, expected {expected}")]
+    LengthMismatch {
+        /// Name of the array that does not match.
+        name: &'static str,
+        /// The expected number of entries.
+        expected: usize,
+        /// The number found.
+        found: usize,
+    },
+
+    /// A domain or region that must hold particles holds none.
+    #[error("empty domain: {what}")]
+    EmptyDomain {
+        /// Which region is empty.
+        what: &'static str,
+    },
+
+    /// The requested time step is above the stability limit of the scheme.
+    #[error("time step {dt} s exceeds the stability limit {limit} s of the scheme")]
+    TimeStepAboveLimit {
+        /// The requested time step in seconds.
+        dt: f64,
+        /// The largest stable time step in seconds.
+        limit: f64,
+    },
+
+    /// A field became non-finite (NaN or infinite) during a run.
+    #[error("non-finite {field} at particle {particle}, step {step}, t = {time} s")]
+    NonFinite {
+        /// Name of the field (`drho`, `u`, `x`).
+        field: &'static str,
+        /// Index of the first particle found with a non-finite value.
+        particle: usize,
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time in seconds at which it was detected.
+        time: f64,
+    },
+
+    /// A field grew beyond the bound the run was given (the scheme is blowing up).
+    #[error(
+        "unbounded growth of {field} at particle {particle}, step {step}, t = {time} s: \
+         |value| = {value} exceeds the bound {bound}"
+    )]
+    Unbounded {
+        /// Name of the field.
+        field: &'static str,
+        /// Index of the particle with the largest value.
+        particle: usize,
+        /// Step at which it was detected.
+        step: u64,
+        /// Simulated time in seconds at which it was detected.
+        time: f64,
+        /// The magnitude found.
+        value: f64,
+        /// The bound that was exceeded.
+        bound: f64,
+    },
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T> = core::result::Result<T, Error>;
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite.
+pub(crate) fn finite(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            reason: "must be finite",
+        })
+    }
+}

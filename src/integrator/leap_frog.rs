@@ -1,0 +1,93 @@
+//! The symplectic kick-drift-kick leap-frog.
+
+use super::{ensure_len, AcousticSystem, Integrator};
+use crate::particles::Role;
+use crate::scalar::Real;
+
+/// Kick-drift-kick leap-frog (Störmer-Verlet) with the density perturbation as the
+/// "position" and the velocity as the "momentum" of the wave:
+///
+/// $$ \mathbf u^{n+1/2} = \mathbf u^n + \tfrac{\Delta t}{2} \dot{\mathbf u}(\mathbf x^n, \delta\rho^n), \qquad
+///    \delta\rho^{n+1} = \delta\rho^n + \Delta t\, \dot{\delta\rho}(\mathbf x^n, \mathbf u^{n+1/2}), $$
+/// $$ \mathbf x^{n+1} = \mathbf x^n + \Delta t\, \mathbf u^{n+1/2}, \qquad
+///    \mathbf u^{n+1} = \mathbf u^{n+1/2} + \tfrac{\Delta t}{2} \dot{\mathbf u}(\mathbf x^{n+1}, \delta\rho^{n+1}). $$
+///
+/// Second order, time reversible and symplectic: for the linear wave it neither damps
+/// nor amplifies below its stability limit. Each step costs one density-rate and one
+/// velocity-rate evaluation (the velocity rate at the end of a step is reused at the
+/// start of the next). Driven particles are prescribed at `t + dt/2` for the density
+/// rate and at `t + dt` for the velocity rate.
+#[derive(Debug, Clone, Default)]
+pub struct LeapFrog<T, const D: usize> {
+    du_dt: Vec<[T; D]>,
+    ddrho_dt: Vec<T>,
+    acceleration_valid: bool,
+}
+
+impl<T: Real, const D: usize> LeapFrog<T, D> {
+    /// A new integrator (buffers are allocated at the first step).
+    pub fn new() -> Self {
+        Self {
+            du_dt: Vec::new(),
+            ddrho_dt: Vec::new(),
+            acceleration_valid: false,
+        }
+    }
+}
+
+impl<T: Real, const D: usize> Integrator<T, D> for LeapFrog<T, D> {
+    fn step<S: AcousticSystem<T, D>>(&mut self, system: &mut S, t: T, dt: T) -> u64 {
+        let n = system.particles().len();
+        let half_dt = dt * T::of(0.5);
+        let mut pairs = 0;
+        if !self.acceleration_valid || self.du_dt.len() != n {
+            ensure_len(&mut self.du_dt, n, [T::zero(); D]);
+            ensure_len(&mut self.ddrho_dt, n, T::zero());
+            system.drive(t);
+            pairs += system.velocity_rate(&mut self.du_dt);
+            self.acceleration_valid = true;
+        }
+        kick(system, &self.du_dt, half_dt);
+        system.drive(t + half_dt);
+        pairs += system.density_rate(&mut self.ddrho_dt);
+        let advects = system.advects();
+        {
+            let fields = system.particles_mut().fields_mut();
+            for i in 0..n {
+                // Driven particles move too, with their prescribed velocity.
+                if advects {
+                    for k in 0..D {
+                        fields.x[i][k] = fields.x[i][k] + dt * fields.u[i][k];
+                    }
+                }
+                if fields.role[i] != Role::Fluid {
+                    continue;
+                }
+                fields.drho[i] = fields.drho[i] + dt * self.ddrho_dt[i];
+            }
+        }
+        if advects {
+            system.positions_changed();
+        }
+        system.drive(t + dt);
+        pairs += system.velocity_rate(&mut self.du_dt);
+        kick(system, &self.du_dt, half_dt);
+        pairs
+    }
+
+    fn reset(&mut self) {
+        self.acceleration_valid = false;
+    }
+}
+
+/// `u += dt * du_dt` on fluid particles.
+fn kick<T: Real, const D: usize, S: AcousticSystem<T, D>>(system: &mut S, du_dt: &[[T; D]], dt: T) {
+    let fields = system.particles_mut().fields_mut();
+    for ((u, a), role) in fields.u.iter_mut().zip(du_dt).zip(fields.role) {
+        if *role == Role::Fluid {
+            for k in 0..D {
+                u[k] = u[k] + dt * a[k];
+            }
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! Time integrators and the system view they advance.
+//!
+//! An [`Integrator`] advances an [`AcousticSystem`] by one step. The system gives access
+//! to the particles, prescribes its driven particles at a time, refreshes its neighbour
+//! data when positions change, and evaluates the two rates separately. Integrators own
+//! their scratch buffers and allocate them once, at the first step.
+//!
+//! - [`LeapFrog`]: the symplectic kick-drift-kick leap-frog (default);
+//! - [`PredictorCorrector`]: the Liu & Liu predictor-corrector "leap-frog".
+
+mod leap_frog;
+mod predictor_corrector;
+
+pub use leap_frog::LeapFrog;
+pub use predictor_corrector::PredictorCorrector;
+
+use crate::particles::Particles;
+use crate::scalar::Real;
+
+/// What an integrator sees of a simulation: state, driving and rates.
+///
+/// The simulation driver implements it for its scenes; tests implement it for model
+/// problems such as a harmonic oscillator.
+pub trait AcousticSystem<T: Real, const D: usize> {
+    /// The particles.
+    fn particles(&self) -> &Particles<T, D>;
+
+    /// The particles, for the integrator to update.
+    fn particles_mut(&mut self) -> &mut Particles<T, D>;
+
+    /// Prescribes the fields of the driven particles at time `t` (s).
+    fn drive(&mut self, t: T);
+
+    /// Whether particles move with their velocity.
+    fn advects(&self) -> bool;
+
+    /// Tells the system that positions have changed (it may refresh its neighbour list).
+    fn positions_changed(&mut self);
+
+    /// Writes `d(drho)/dt` of every particle into `out`; returns pair interactions.
+    fn density_rate(&mut self, out: &mut [T]) -> u64;
+
+    /// Writes `du/dt` of every particle into `out`; returns pair interactions.
+    fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64;
+}
+
+/// Advances an [`AcousticSystem`] by one time step.
+///
+/// Only particles with [`Role::Fluid`](crate::Role::Fluid) are integrated; after a step
+/// the driven particles hold their prescribed values at the new time.
+///
+/// # Example: forward Euler, as a user-defined integrator
+///
+/// ```
+/// use sph_acoustics::*;
+///
+/// /// Forward Euler (first order, unstable for waves: an example only).
+/// #[derive(Default)]
+/// struct Euler { drho_rate: Vec<f64>, u_rate: Vec<[f64; 1]> }
+///
+/// impl Integrator<f64, 1> for Euler {
+///     fn step<S: AcousticSystem<f64, 1>>(&mut self, system: &mut S, t: f64, dt: f64) -> u64 {
+///         let n = system.particles().len();
+///         self.drho_rate.resize(n, 0.0);
+///         self.u_rate.resize(n, [0.0]);
+///         system.drive(t);
+///         let pairs = system.density_rate(&mut self.drho_rate) + system.velocity_rate(&mut self.u_rate);
+///         let fields = system.particles_mut().fields_mut();
+///         for i in 0..n {
+///             if fields.role[i] == Role::Fluid {
+///                 fields.drho[i] += dt * self.drho_rate[i];
+///                 fields.u[i][0] += dt * self.u_rate[i][0];
+///             }
+///         }
+///         system.drive(t + dt);
+///         pairs
+///     }
+///     fn reset(&mut self) {}
+/// }
+///
+/// let pipe = Pipe1d { dx: 0.5, t_end: 0.01, ..Pipe1d::table1() };
+/// let mut sim = pipe.build_with(CubicSpline, AllPairs, Euler::default()).unwrap();
+/// let stats = sim.run(pipe.t_end).unwrap();
+/// assert!(stats.steps > 0);
+/// ```
+pub trait Integrator<T: Real, const D: usize> {
+    /// Advances `system` from time `t` to `t + dt` (s); returns the pair interactions
+    /// evaluated.
+    fn step<S: AcousticSystem<T, D>>(&mut self, system: &mut S, t: T, dt: T) -> u64;
+
+    /// Forgets rates cached from the previous step (call after the state was changed
+    /// from outside the integrator).
+    fn reset(&mut self);
+}
+
+/// Resizes a scratch buffer to `n` entries (allocates only when `n` grows).
+pub(crate) fn ensure_len<V: Copy>(buffer: &mut Vec<V>, n: usize, fill: V) {
+    if buffer.len() != n {
+        buffer.resize(n, fill);
+    }
+}

@@ -1,0 +1,103 @@
+//! The predictor-corrector "leap-frog" of the Liu & Liu SPH code.
+
+use super::{ensure_len, AcousticSystem, Integrator};
+use crate::particles::Role;
+use crate::scalar::Real;
+
+/// The predictor-corrector variant of the leap-frog used in Liu & Liu's SPH book code:
+/// the rates are evaluated once per step, at a half step predicted with the rates of the
+/// previous step, and the corrector takes the full step from the saved state:
+///
+/// $$ y^{*} = y^n + \tfrac{\Delta t}{2} F^{n-1/2}, \qquad F^{n+1/2} = F(y^{*}), \qquad
+///    y^{n+1} = y^n + \Delta t\, F^{n+1/2}, \qquad \mathbf x^{n+1} = \mathbf x^n + \Delta t\, \mathbf u^{*}, $$
+///
+/// for $y = (\delta\rho, \mathbf u)$. The first step predicts with rates evaluated at the
+/// initial state. Second order and one rate evaluation per step, like [`LeapFrog`](super::LeapFrog),
+/// but not symplectic: on an undamped wave it amplifies slightly every step, which is
+/// harmless at the paper's Courant number 0.05 and visible near 0.5 (see
+/// `docs/theory.md`).
+#[derive(Debug, Clone, Default)]
+pub struct PredictorCorrector<T, const D: usize> {
+    du_dt: Vec<[T; D]>,
+    ddrho_dt: Vec<T>,
+    u_start: Vec<[T; D]>,
+    drho_start: Vec<T>,
+    rates_valid: bool,
+}
+
+impl<T: Real, const D: usize> PredictorCorrector<T, D> {
+    /// A new integrator (buffers are allocated at the first step).
+    pub fn new() -> Self {
+        Self {
+            du_dt: Vec::new(),
+            ddrho_dt: Vec::new(),
+            u_start: Vec::new(),
+            drho_start: Vec::new(),
+            rates_valid: false,
+        }
+    }
+}
+
+impl<T: Real, const D: usize> Integrator<T, D> for PredictorCorrector<T, D> {
+    fn step<S: AcousticSystem<T, D>>(&mut self, system: &mut S, t: T, dt: T) -> u64 {
+        let n = system.particles().len();
+        let half_dt = dt * T::of(0.5);
+        let mut pairs = 0;
+        if !self.rates_valid || self.du_dt.len() != n {
+            ensure_len(&mut self.du_dt, n, [T::zero(); D]);
+            ensure_len(&mut self.ddrho_dt, n, T::zero());
+            ensure_len(&mut self.u_start, n, [T::zero(); D]);
+            ensure_len(&mut self.drho_start, n, T::zero());
+            system.drive(t);
+            pairs += system.density_rate(&mut self.ddrho_dt);
+            pairs += system.velocity_rate(&mut self.du_dt);
+            self.rates_valid = true;
+        }
+        // Predictor: half step with the previous rates, saving the start of the step.
+        {
+            let fields = system.particles_mut().fields_mut();
+            self.u_start.copy_from_slice(fields.u);
+            self.drho_start.copy_from_slice(fields.drho);
+            for i in 0..n {
+                if fields.role[i] == Role::Fluid {
+                    fields.drho[i] = fields.drho[i] + half_dt * self.ddrho_dt[i];
+                    for k in 0..D {
+                        fields.u[i][k] = fields.u[i][k] + half_dt * self.du_dt[i][k];
+                    }
+                }
+            }
+        }
+        system.drive(t + half_dt);
+        pairs += system.density_rate(&mut self.ddrho_dt);
+        pairs += system.velocity_rate(&mut self.du_dt);
+        // Corrector: full step from the saved state with the half-step rates.
+        let advects = system.advects();
+        {
+            let fields = system.particles_mut().fields_mut();
+            for i in 0..n {
+                // Driven particles move too, with their prescribed half-step velocity.
+                if advects {
+                    for k in 0..D {
+                        fields.x[i][k] = fields.x[i][k] + dt * fields.u[i][k];
+                    }
+                }
+                if fields.role[i] != Role::Fluid {
+                    continue;
+                }
+                fields.drho[i] = self.drho_start[i] + dt * self.ddrho_dt[i];
+                for k in 0..D {
+                    fields.u[i][k] = self.u_start[i][k] + dt * self.du_dt[i][k];
+                }
+            }
+        }
+        if advects {
+            system.positions_changed();
+        }
+        system.drive(t + dt);
+        pairs
+    }
+
+    fn reset(&mut self) {
+        self.rates_valid = false;
+    }
+}

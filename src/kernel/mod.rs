@@ -1,0 +1,74 @@
+//! Smoothing kernels `W(r, h)` and a property checker for them.
+//!
+//! A kernel is a radial function with compact support that integrates to one. SPH
+//! approximates a field and its gradient from neighbouring particles as
+//!
+//! $$ \langle f \rangle_i = \sum_j \frac{m_j}{\rho_j} f_j W(r_{ij}, h), \qquad
+//!    \nabla_i W_{ij} = \frac{\mathbf x_{ij}}{r_{ij}} \frac{\partial W}{\partial r}(r_{ij}, h), $$
+//!
+//! with $\mathbf x_{ij} = \mathbf x_i - \mathbf x_j$ and $r_{ij} = |\mathbf x_{ij}|$.
+//!
+//! [`CubicSpline`] is the default. [`checks`] runs any [`Kernel`] through the same
+//! property tests the crate runs on its own kernels.
+
+pub mod checks;
+mod cubic_spline;
+
+pub use cubic_spline::CubicSpline;
+
+use crate::scalar::Real;
+
+/// A radial smoothing kernel in `D` dimensions.
+///
+/// Implementations precompute their constants; the methods take the smoothing length `h`
+/// (m) and the distance `r` (m), and return `W` in m^-D and `dW/dr` in m^-(D+1).
+/// `value` and `dw_dr` must be zero for `r >= support_radius(h)`.
+///
+/// # Example: a user-defined kernel, run through the crate's checker
+///
+/// ```
+/// use sph_acoustics::{Kernel, Real, kernel::checks};
+///
+/// /// The 1D "hat" kernel W = (1 - |q|/2) / (2h) for q = r/h < 2: a toy, but a valid kernel.
+/// struct Hat;
+///
+/// impl<T: Real> Kernel<T, 1> for Hat {
+///     fn support_radius(&self, h: T) -> T { T::of(2.0) * h }
+///     fn value(&self, r: T, h: T) -> T {
+///         let q = r / h;
+///         if q < T::of(2.0) { (T::one() - q / T::of(2.0)) / (T::of(2.0) * h) } else { T::zero() }
+///     }
+///     fn dw_dr(&self, r: T, h: T) -> T {
+///         if r / h < T::of(2.0) && r > T::zero() { -T::one() / (T::of(4.0) * h * h) } else { T::zero() }
+///     }
+/// }
+///
+/// let h = 0.1_f64;
+/// assert!((checks::normalisation::<f64, 1, _>(&Hat, h) - 1.0).abs() < 1e-9);
+/// assert!(checks::check_all::<f64, 1, _>(&Hat, h, &[[0.05], [0.13]]).is_ok());
+/// ```
+pub trait Kernel<T: Real, const D: usize> {
+    /// Radius beyond which the kernel is zero (m), for example `2h` for the cubic spline.
+    fn support_radius(&self, h: T) -> T;
+
+    /// Kernel value `W(r, h)` in m^-D.
+    fn value(&self, r: T, h: T) -> T;
+
+    /// Radial derivative `dW/dr (r, h)` in m^-(D+1); zero at `r = 0` and beyond the support.
+    fn dw_dr(&self, r: T, h: T) -> T;
+
+    /// Gradient with respect to `x_i`: `xij / rij * dW/dr`, zero at `rij = 0`.
+    ///
+    /// `xij = x_i - x_j` and `rij = |xij|` are passed together because callers have both.
+    #[inline(always)]
+    fn gradient(&self, xij: [T; D], rij: T, h: T) -> [T; D] {
+        let mut grad = [T::zero(); D];
+        if rij > T::zero() {
+            let factor = self.dw_dr(rij, h) / rij;
+            for k in 0..D {
+                grad[k] = xij[k] * factor;
+            }
+        }
+        grad
+    }
+}

@@ -1,0 +1,66 @@
+//! # sph-acoustics
+//!
+//! Smoothed particle hydrodynamics (SPH) for linear acoustics, after Zhang, Zhang,
+//! Ouyang & Li, *SPH Simulation of Acoustic Waves: Effects of Frequency, Sound
+//! Pressure, and Particle Spacing* (Math. Probl. Eng. 2015).
+//!
+//! The solver is assembled from four pluggable parts, each a trait with a default:
+//!
+//! | trait | default | role |
+//! |---|---|---|
+//! | [`Kernel`] | [`CubicSpline`] | smoothing kernel `W(r, h)` |
+//! | [`NeighborSearch`] | [`AllPairs`] | which particles interact |
+//! | [`AcousticEquations`] | [`LinearAcoustics`] | rates of `drho` and `u` (paper's eqs 10-12) |
+//! | [`Integrator`] | [`LeapFrog`] | one time step ([`PredictorCorrector`] too) |
+//!
+//! around [`Particles`] (struct of arrays), a driven [`Source`] ([`PlaneWave`]), the
+//! [`Simulation`] driver (observer hook, [`RunStats`]), exact solutions
+//! ([`PipeSolution`]) and error norms ([`ErrorNorms`]). Everything is generic over the
+//! scalar `T: `[`Real`] (`f32`, `f64`) and the dimension `const D: usize`.
+//!
+//! ## The paper's base case
+//!
+//! ```
+//! use sph_acoustics::Pipe1d;
+//!
+//! // Table 1 at a coarser spacing, to keep the doctest fast.
+//! let pipe = Pipe1d { dx: 0.1, ..Pipe1d::table1() };
+//! let mut sim = pipe.build::<f64>()?;
+//! let stats = sim.run(pipe.t_end)?;
+//! let errors = pipe.errors(&sim);
+//! assert!(errors.eps_wave < 1e-3);
+//! println!("eps_wave = {:.3e} in {} steps", errors.eps_wave, stats.steps);
+//! # Ok::<(), sph_acoustics::Error>(())
+//! ```
+//!
+//! Units are SI throughout: metres, seconds, pascals, kg/m^D for densities (in 1D, per
+//! unit cross-section). See `docs/theory.md` for the equations as implemented.
+
+#![deny(missing_docs)]
+#![warn(clippy::all)]
+
+pub mod analytic;
+pub mod equations;
+pub mod error;
+pub mod integrator;
+pub mod kernel;
+pub mod metrics;
+pub mod neighbor;
+pub mod particles;
+pub mod scalar;
+pub mod scene;
+pub mod simulation;
+pub mod source;
+
+pub use analytic::PipeSolution;
+pub use equations::{AcousticEquations, LinearAcoustics, Linearisation};
+pub use error::{Error, Result};
+pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
+pub use kernel::{CubicSpline, Kernel};
+pub use metrics::ErrorNorms;
+pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
+pub use particles::{FieldsMut, Particles, Role};
+pub use scalar::Real;
+pub use scene::{Pipe1d, PipeSimulation};
+pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
+pub use source::{NoSource, PlaneWave, Source};

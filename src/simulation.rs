@@ -1,0 +1,529 @@
+//! The simulation driver: a scene's parts assembled, advanced to an end time.
+//!
+//! [`Simulation`] owns the particles, the kernel, the neighbour search and its list, the
+//! equations, the integrator and the source. [`Simulation::run_with`] advances it to an
+//! end time, calls an observer after every step (for output, probes or progress: the
+//! library itself never prints) and returns [`RunStats`].
+//!
+//! The neighbour list is a Verlet list: it is built with radius `support + skin` and
+//! rebuilt only when some particle has moved more than `skin / 2` since the last build,
+//! so it always contains every pair within the support. A scene whose particles do not
+//! move builds it once.
+
+use core::ops::ControlFlow;
+use std::time::{Duration, Instant};
+
+use crate::equations::{AcousticEquations, LinearAcoustics};
+use crate::error::{positive, Error, Result};
+use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
+use crate::kernel::{CubicSpline, Kernel};
+use crate::neighbor::{AllPairs, NeighborList, NeighborSearch};
+use crate::particles::{Particles, Role};
+use crate::scalar::{norm_squared, sub, Real};
+use crate::source::{PlaneWave, Source};
+
+/// What a run did and what it cost.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunStats {
+    /// Time steps taken.
+    pub steps: u64,
+    /// Particles in the scene (all roles).
+    pub particles: usize,
+    /// Particles integrated in time ([`Role::Fluid`]).
+    pub fluid_particles: usize,
+    /// Pair interactions evaluated (neighbour-list entries visited by the rate loops).
+    pub interactions: u64,
+    /// Neighbour-list builds during the run.
+    pub neighbor_builds: u64,
+    /// The time step used (s): the requested one, shortened so that whole steps reach
+    /// the end time.
+    pub dt: f64,
+    /// Simulated time at the end of the run (s).
+    pub t_end: f64,
+    /// Wall-clock time of the run.
+    pub wall_time: Duration,
+}
+
+impl RunStats {
+    /// Wall-clock time in seconds.
+    pub fn wall_s(&self) -> f64 {
+        self.wall_time.as_secs_f64()
+    }
+}
+
+/// What the observer sees after each step.
+#[derive(Debug)]
+pub struct StepView<'a, T, const D: usize> {
+    /// Steps completed in this run.
+    pub step: u64,
+    /// Simulated time (s).
+    pub t: T,
+    /// The particles at time `t`.
+    pub particles: &'a Particles<T, D>,
+}
+
+/// The physical part of a simulation: what the integrator sees through [`AcousticSystem`].
+#[derive(Debug, Clone)]
+struct SphSystem<T, const D: usize, K, N, E, S> {
+    particles: Particles<T, D>,
+    kernel: K,
+    h: T,
+    search: N,
+    neighbors: NeighborList,
+    skin: T,
+    x_at_build: Vec<[T; D]>,
+    builds: u64,
+    equations: E,
+    source: S,
+}
+
+impl<T, const D: usize, K, N, E, S> SphSystem<T, D, K, N, E, S>
+where
+    T: Real,
+    K: Kernel<T, D>,
+    N: NeighborSearch<T, D>,
+{
+    fn rebuild_neighbors(&mut self) {
+        let radius = self.kernel.support_radius(self.h) + self.skin;
+        self.search
+            .find(self.particles.x(), radius, &mut self.neighbors);
+        self.x_at_build.clear();
+        self.x_at_build.extend_from_slice(self.particles.x());
+        self.builds += 1;
+    }
+}
+
+impl<T, const D: usize, K, N, E, S> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S>
+where
+    T: Real,
+    K: Kernel<T, D>,
+    N: NeighborSearch<T, D>,
+    E: AcousticEquations<T, D>,
+    S: Source<T, D>,
+{
+    fn particles(&self) -> &Particles<T, D> {
+        &self.particles
+    }
+
+    fn particles_mut(&mut self) -> &mut Particles<T, D> {
+        &mut self.particles
+    }
+
+    fn drive(&mut self, t: T) {
+        let fields = self.particles.fields_mut();
+        for i in 0..fields.role.len() {
+            if fields.role[i] == Role::Driven {
+                let (drho, u) = self.source.fields(&fields.x[i], t);
+                fields.drho[i] = drho;
+                fields.u[i] = u;
+            }
+        }
+    }
+
+    fn advects(&self) -> bool {
+        self.equations.advects()
+    }
+
+    fn positions_changed(&mut self) {
+        let half_skin = self.skin * T::of(0.5);
+        let limit = half_skin * half_skin;
+        let moved_too_far = self
+            .particles
+            .x()
+            .iter()
+            .zip(&self.x_at_build)
+            .any(|(x, x0)| norm_squared(&sub(x, x0)) > limit);
+        if moved_too_far {
+            self.rebuild_neighbors();
+        }
+    }
+
+    fn density_rate(&mut self, out: &mut [T]) -> u64 {
+        self.equations
+            .density_rate(&self.kernel, self.h, &self.particles, &self.neighbors, out)
+    }
+
+    fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
+        self.equations
+            .velocity_rate(&self.kernel, self.h, &self.particles, &self.neighbors, out)
+    }
+}
+
+/// A scene ready to run: particles, kernel `K`, neighbour search `N`, equations `E`,
+/// integrator `I` and source `S`, with smoothing length `h` (m) and time step `dt` (s).
+///
+/// Build one with [`SimulationBuilder`] (or a scene such as [`Pipe1d`](crate::Pipe1d)).
+#[derive(Debug, Clone)]
+pub struct Simulation<
+    T,
+    const D: usize,
+    K = CubicSpline,
+    N = AllPairs,
+    E = LinearAcoustics<T>,
+    I = LeapFrog<T, D>,
+    S = PlaneWave<T, D>,
+> {
+    system: SphSystem<T, D, K, N, E, S>,
+    integrator: I,
+    t: T,
+    dt: T,
+    steps: u64,
+    check_interval: u64,
+}
+
+/// Assembles a [`Simulation`]: particles, equations, source, `h` and `dt` are required;
+/// the kernel, search and integrator default to [`CubicSpline`], [`AllPairs`] and
+/// [`LeapFrog`].
+///
+/// ```
+/// use sph_acoustics::*;
+///
+/// let dx = 0.1_f64;
+/// let x: Vec<[f64; 1]> = (-20..200).map(|i| [i as f64 * dx]).collect();
+/// let role = x.iter().map(|x| if x[0] < 0.0 { Role::Driven } else { Role::Fluid }).collect();
+/// let particles = Particles::at_rest(x, 1.0 * dx, role).unwrap();
+/// let h = 3.25 * dx;
+/// let mut sim = SimulationBuilder::new(
+///     particles,
+///     LinearAcoustics::new(1.0, 340.0).unwrap(),
+///     PlaneWave::new(50.0, 50.0, 340.0, 1.0, [1.0]).unwrap(),
+///     h,
+///     0.1 * h / 340.0,
+/// )
+/// .integrator(PredictorCorrector::new())
+/// .build()
+/// .unwrap();
+/// let stats = sim.run(0.01).unwrap();
+/// assert_eq!(stats.fluid_particles, 200);
+/// assert!((sim.t() - 0.01).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone)]
+pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S> {
+    particles: Particles<T, D>,
+    kernel: K,
+    search: N,
+    equations: E,
+    integrator: I,
+    source: S,
+    h: T,
+    dt: T,
+    t0: T,
+    skin: Option<T>,
+    check_interval: u64,
+}
+
+impl<T: Real, const D: usize, E, S>
+    SimulationBuilder<T, D, CubicSpline, AllPairs, E, LeapFrog<T, D>, S>
+{
+    /// Starts a builder with the default kernel, search and integrator.
+    pub fn new(particles: Particles<T, D>, equations: E, source: S, h: T, dt: T) -> Self {
+        Self {
+            particles,
+            kernel: CubicSpline,
+            search: AllPairs,
+            equations,
+            integrator: LeapFrog::new(),
+            source,
+            h,
+            dt,
+            t0: T::zero(),
+            skin: None,
+            check_interval: 16,
+        }
+    }
+}
+
+impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I, S> {
+    /// Uses another kernel.
+    pub fn kernel<K2: Kernel<T, D>>(self, kernel: K2) -> SimulationBuilder<T, D, K2, N, E, I, S> {
+        SimulationBuilder {
+            particles: self.particles,
+            kernel,
+            search: self.search,
+            equations: self.equations,
+            integrator: self.integrator,
+            source: self.source,
+            h: self.h,
+            dt: self.dt,
+            t0: self.t0,
+            skin: self.skin,
+            check_interval: self.check_interval,
+        }
+    }
+
+    /// Uses another neighbour search.
+    pub fn search<N2: NeighborSearch<T, D>>(
+        self,
+        search: N2,
+    ) -> SimulationBuilder<T, D, K, N2, E, I, S> {
+        SimulationBuilder {
+            particles: self.particles,
+            kernel: self.kernel,
+            search,
+            equations: self.equations,
+            integrator: self.integrator,
+            source: self.source,
+            h: self.h,
+            dt: self.dt,
+            t0: self.t0,
+            skin: self.skin,
+            check_interval: self.check_interval,
+        }
+    }
+
+    /// Uses another integrator.
+    pub fn integrator<I2: Integrator<T, D>>(
+        self,
+        integrator: I2,
+    ) -> SimulationBuilder<T, D, K, N, E, I2, S> {
+        SimulationBuilder {
+            particles: self.particles,
+            kernel: self.kernel,
+            search: self.search,
+            equations: self.equations,
+            integrator,
+            source: self.source,
+            h: self.h,
+            dt: self.dt,
+            t0: self.t0,
+            skin: self.skin,
+            check_interval: self.check_interval,
+        }
+    }
+
+    /// Verlet skin (m) added to the search radius; default `0.1 h`. Zero rebuilds the
+    /// list after every move.
+    pub fn skin(mut self, skin: T) -> Self {
+        self.skin = Some(skin);
+        self
+    }
+
+    /// Start time (s); default 0.
+    pub fn start_time(mut self, t0: T) -> Self {
+        self.t0 = t0;
+        self
+    }
+
+    /// Steps between checks of the fields for non-finite values (default 16; the last
+    /// step of a run is always checked).
+    pub fn check_interval(mut self, steps: u64) -> Self {
+        self.check_interval = steps;
+        self
+    }
+
+    /// Validates the parts and builds the simulation (the first neighbour search runs
+    /// here).
+    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S>>
+    where
+        K: Kernel<T, D>,
+        N: NeighborSearch<T, D>,
+        E: AcousticEquations<T, D>,
+        I: Integrator<T, D>,
+        S: Source<T, D>,
+    {
+        positive("h", self.h.as_f64())?;
+        positive("dt", self.dt.as_f64())?;
+        crate::error::finite("t0", self.t0.as_f64())?;
+        let skin = self.skin.unwrap_or(self.h * T::of(0.1));
+        if !(skin.is_finite() && skin >= T::zero()) {
+            return Err(Error::InvalidParameter {
+                name: "skin",
+                value: skin.as_f64(),
+                reason: "must be finite and >= 0",
+            });
+        }
+        if self.check_interval == 0 {
+            return Err(Error::InvalidParameter {
+                name: "check_interval",
+                value: 0.0,
+                reason: "must be at least 1 step",
+            });
+        }
+        if self.particles.fluid_count() == 0 {
+            return Err(Error::EmptyDomain {
+                what: "no fluid particles to integrate",
+            });
+        }
+        let mut system = SphSystem {
+            particles: self.particles,
+            kernel: self.kernel,
+            h: self.h,
+            search: self.search,
+            neighbors: NeighborList::new(),
+            skin,
+            x_at_build: Vec::new(),
+            builds: 0,
+            equations: self.equations,
+            source: self.source,
+        };
+        system.rebuild_neighbors();
+        system.drive(self.t0);
+        Ok(Simulation {
+            system,
+            integrator: self.integrator,
+            t: self.t0,
+            dt: self.dt,
+            steps: 0,
+            check_interval: self.check_interval,
+        })
+    }
+}
+
+impl<T, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S>
+where
+    T: Real,
+    K: Kernel<T, D>,
+    N: NeighborSearch<T, D>,
+    E: AcousticEquations<T, D>,
+    I: Integrator<T, D>,
+    S: Source<T, D>,
+{
+    /// Advances to `t_end` (s) without an observer.
+    pub fn run(&mut self, t_end: T) -> Result<RunStats> {
+        self.run_with(t_end, |_| ControlFlow::Continue(()))
+    }
+
+    /// Advances to `t_end` (s) in whole steps of at most `dt`, calling `observer` after
+    /// every step; the observer stops the run early by returning `ControlFlow::Break`.
+    ///
+    /// Fails with [`Error::NonFinite`] if a field becomes NaN or infinite (checked every
+    /// `check_interval` steps and at the last step), naming the step, time and particle.
+    pub fn run_with<F>(&mut self, t_end: T, mut observer: F) -> Result<RunStats>
+    where
+        F: FnMut(&StepView<'_, T, D>) -> ControlFlow<()>,
+    {
+        crate::error::finite("t_end", t_end.as_f64())?;
+        if t_end < self.t {
+            return Err(Error::InvalidParameter {
+                name: "t_end",
+                value: t_end.as_f64(),
+                reason: "must not be before the current time",
+            });
+        }
+        let start = Instant::now();
+        let builds_before = self.system.builds;
+        let t0 = self.t;
+        let span = t_end - t0;
+        let ratio = (span / self.dt).as_f64();
+        let n = (ratio * (1.0 - 1e-12)).ceil().max(0.0) as u64;
+        let dt = if n > 0 {
+            span / T::of(n as f64)
+        } else {
+            self.dt
+        };
+        let mut stats = RunStats {
+            particles: self.system.particles.len(),
+            fluid_particles: self.system.particles.fluid_count(),
+            dt: dt.as_f64(),
+            ..RunStats::default()
+        };
+        for k in 0..n {
+            let t = t0 + T::of(k as f64) * dt;
+            stats.interactions += self.integrator.step(&mut self.system, t, dt);
+            stats.steps += 1;
+            self.steps += 1;
+            self.t = if k + 1 == n { t_end } else { t + dt };
+            if (k + 1) % self.check_interval == 0 || k + 1 == n {
+                self.check_finite()?;
+            }
+            let view = StepView {
+                step: stats.steps,
+                t: self.t,
+                particles: &self.system.particles,
+            };
+            if observer(&view).is_break() {
+                break;
+            }
+        }
+        stats.neighbor_builds = self.system.builds - builds_before;
+        stats.t_end = self.t.as_f64();
+        stats.wall_time = start.elapsed();
+        Ok(stats)
+    }
+
+    /// Checks every fluid particle's fields for NaN or infinity.
+    fn check_finite(&self) -> Result<()> {
+        let p = &self.system.particles;
+        let bad = |field: &'static str, particle: usize| Error::NonFinite {
+            field,
+            particle,
+            step: self.steps,
+            time: self.t.as_f64(),
+        };
+        for i in 0..p.len() {
+            if !p.drho()[i].is_finite() {
+                return Err(bad("drho", i));
+            }
+            if p.u()[i].iter().any(|v| !v.is_finite()) {
+                return Err(bad("u", i));
+            }
+            if p.x()[i].iter().any(|v| !v.is_finite()) {
+                return Err(bad("x", i));
+            }
+        }
+        Ok(())
+    }
+
+    /// Acoustic pressure of particle `i` (Pa).
+    pub fn pressure(&self, i: usize) -> T {
+        self.system
+            .equations
+            .pressure(self.system.particles.drho()[i])
+    }
+
+    /// Mutable access to the particles; the integrator's cached rates are dropped and
+    /// the neighbour list rebuilt.
+    pub fn with_particles_mut<R>(&mut self, edit: impl FnOnce(&mut Particles<T, D>) -> R) -> R {
+        let result = edit(&mut self.system.particles);
+        self.integrator.reset();
+        self.system.rebuild_neighbors();
+        result
+    }
+}
+
+impl<T: Real, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S> {
+    /// The particles.
+    pub fn particles(&self) -> &Particles<T, D> {
+        &self.system.particles
+    }
+
+    /// Simulated time (s).
+    pub fn t(&self) -> T {
+        self.t
+    }
+
+    /// The requested time step (s).
+    pub fn dt(&self) -> T {
+        self.dt
+    }
+
+    /// Smoothing length (m).
+    pub fn h(&self) -> T {
+        self.system.h
+    }
+
+    /// Steps taken since the simulation was built.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The kernel.
+    pub fn kernel(&self) -> &K {
+        &self.system.kernel
+    }
+
+    /// The equations.
+    pub fn equations(&self) -> &E {
+        &self.system.equations
+    }
+
+    /// The source.
+    pub fn source(&self) -> &S {
+        &self.system.source
+    }
+
+    /// The current neighbour list (radius `support + skin`).
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.system.neighbors
+    }
+}
