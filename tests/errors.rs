@@ -1,0 +1,235 @@
+//! Bad input returns the right error variant, never a panic.
+
+use sph_acoustics::*;
+
+fn pipe_error(pipe: Pipe1d) -> Error {
+    pipe.build::<f64>().err().expect("must fail")
+}
+
+fn invalid_name(e: &Error) -> &'static str {
+    match e {
+        Error::InvalidParameter { name, .. } => name,
+        other => panic!("expected InvalidParameter, got {other:?}"),
+    }
+}
+
+#[test]
+fn pipe_parameters_are_validated() {
+    let table1 = Pipe1d::table1();
+    let cases: Vec<(Pipe1d, &str)> = vec![
+        (Pipe1d { dx: 0.0, ..table1 }, "dx"),
+        (
+            Pipe1d {
+                dx: -0.04,
+                ..table1
+            },
+            "dx",
+        ),
+        (
+            Pipe1d {
+                dx: f64::NAN,
+                ..table1
+            },
+            "dx",
+        ),
+        (
+            Pipe1d {
+                dx: f64::INFINITY,
+                ..table1
+            },
+            "dx",
+        ),
+        (
+            Pipe1d {
+                h_ratio: 0.0,
+                ..table1
+            },
+            "h_ratio",
+        ),
+        (
+            Pipe1d {
+                courant: -1.0,
+                ..table1
+            },
+            "courant",
+        ),
+        (Pipe1d { c0: 0.0, ..table1 }, "c0"),
+        (
+            Pipe1d {
+                rho0: f64::NAN,
+                ..table1
+            },
+            "rho0",
+        ),
+        (
+            Pipe1d {
+                t_end: 0.0,
+                ..table1
+            },
+            "t_end",
+        ),
+        (
+            Pipe1d {
+                amplitude: f64::INFINITY,
+                ..table1
+            },
+            "amplitude",
+        ),
+        (
+            Pipe1d {
+                omega: f64::NAN,
+                ..table1
+            },
+            "omega",
+        ),
+        (
+            Pipe1d {
+                x_min: 5.0,
+                ..table1
+            },
+            "x_min",
+        ),
+        (
+            Pipe1d {
+                x_max: -20.0,
+                ..table1
+            },
+            "x_max",
+        ),
+    ];
+    for (pipe, name) in cases {
+        assert_eq!(invalid_name(&pipe_error(pipe)), name, "{pipe:?}");
+    }
+}
+
+#[test]
+fn empty_regions_are_reported() {
+    let narrow_source = Pipe1d {
+        x_min: -0.01,
+        ..Pipe1d::table1()
+    };
+    assert!(matches!(
+        pipe_error(narrow_source),
+        Error::EmptyDomain { .. }
+    ));
+    let no_fluid = Pipe1d {
+        x_max: 0.0 + 1e-12,
+        dx: 0.04,
+        x_source_end: 0.0,
+        ..Pipe1d::table1()
+    };
+    // x_max = 1e-12 keeps the particle at x = 0: one fluid particle, valid.
+    assert!(no_fluid.build::<f64>().is_ok());
+    let all_driven =
+        Particles::<f64, 1>::at_rest(vec![[0.0], [1.0]], 1.0, vec![Role::Driven; 2]).unwrap();
+    let eq = LinearAcoustics::new(1.0, 340.0).unwrap();
+    let err = SimulationBuilder::new(all_driven, eq, NoSource, 1.0, 1e-3)
+        .build()
+        .err()
+        .unwrap();
+    assert!(matches!(err, Error::EmptyDomain { .. }));
+}
+
+#[test]
+fn particle_arrays_must_match() {
+    let err = Particles::<f64, 2>::new(
+        vec![[0.0; 2]; 3],
+        vec![[0.0; 2]; 2],
+        vec![0.0; 3],
+        vec![1.0; 3],
+        vec![Role::Fluid; 3],
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        Error::LengthMismatch {
+            name: "u",
+            expected: 3,
+            found: 2
+        }
+    );
+    let err = Particles::<f64, 1>::new(
+        vec![[0.0]],
+        vec![[0.0]],
+        vec![0.0],
+        vec![0.0],
+        vec![Role::Fluid],
+    )
+    .unwrap_err();
+    assert_eq!(invalid_name(&err), "mass");
+    let err = Particles::<f64, 1>::new(
+        vec![[f64::NAN]],
+        vec![[0.0]],
+        vec![0.0],
+        vec![1.0],
+        vec![Role::Fluid],
+    )
+    .unwrap_err();
+    assert_eq!(invalid_name(&err), "x");
+}
+
+#[test]
+fn builder_and_run_parameters_are_validated() {
+    let particles =
+        || Particles::<f64, 1>::at_rest(vec![[0.0], [0.1]], 0.1, vec![Role::Fluid; 2]).unwrap();
+    let eq = LinearAcoustics::new(1.0, 340.0).unwrap();
+    for (h, dt, name) in [
+        (0.0, 1e-4, "h"),
+        (f64::NAN, 1e-4, "h"),
+        (0.13, 0.0, "dt"),
+        (0.13, -1.0, "dt"),
+        (0.13, f64::INFINITY, "dt"),
+    ] {
+        let err = SimulationBuilder::new(particles(), eq, NoSource, h, dt)
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(invalid_name(&err), name);
+    }
+    let err = SimulationBuilder::new(particles(), eq, NoSource, 0.13, 1e-5)
+        .skin(-1.0)
+        .build()
+        .err()
+        .unwrap();
+    assert_eq!(invalid_name(&err), "skin");
+    let mut sim = SimulationBuilder::new(particles(), eq, NoSource, 0.13, 1e-5)
+        .build()
+        .unwrap();
+    sim.run(1e-4).unwrap();
+    assert_eq!(invalid_name(&sim.run(0.0).unwrap_err()), "t_end");
+    assert_eq!(invalid_name(&sim.run(f64::NAN).unwrap_err()), "t_end");
+    assert_eq!(
+        invalid_name(&LinearAcoustics::new(0.0, 340.0).unwrap_err()),
+        "rho0"
+    );
+    assert_eq!(
+        invalid_name(&LinearAcoustics::new(1.0, -340.0).unwrap_err()),
+        "c0"
+    );
+    assert_eq!(
+        invalid_name(&PlaneWave::<f64, 2>::new(1.0, 1.0, 340.0, 1.0, [0.0, 0.0]).unwrap_err()),
+        "|direction|"
+    );
+}
+
+/// A run that blows up stops with `NonFinite`, naming where, instead of returning NaN.
+#[test]
+fn blow_up_is_reported_not_returned() {
+    let x: Vec<[f64; 1]> = (0..40).map(|i| [i as f64 * 0.1]).collect();
+    let mut particles = Particles::at_rest(x, 0.1, vec![Role::Fluid; 40]).unwrap();
+    particles.fields_mut().drho[20] = 1e-3;
+    let eq = LinearAcoustics::new(1.0, 340.0)
+        .unwrap()
+        .with_linearisation(Linearisation::Strict);
+    let h = 0.325;
+    // 50 times the leap-frog's stability limit (c0 dt / h of about 1.9).
+    let mut sim = SimulationBuilder::new(particles, eq, NoSource, h, 100.0 * h / 340.0)
+        .build()
+        .unwrap();
+    match sim.run(1e6 * h / 340.0) {
+        Err(Error::NonFinite { step, particle, .. }) => {
+            assert!(step > 0 && particle < 40);
+        }
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+}
