@@ -3,7 +3,7 @@
 use sph_acoustics::*;
 
 fn pipe_error(pipe: Pipe1d) -> Error {
-    pipe.build::<f64>().err().expect("must fail")
+    pipe.build::<f64>().expect_err("must fail")
 }
 
 fn invalid_name(e: &Error) -> &'static str {
