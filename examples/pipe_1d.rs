@@ -44,22 +44,22 @@ enum LinearisationName {
 #[command(about, long_about = None)]
 struct Args {
     /// Particle spacing dx (m).
-    #[arg(long, default_value_t = 0.04)]
+    #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
     dx: f64,
     /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 3.25)]
+    #[arg(long, default_value_t = 3.25, allow_negative_numbers = true)]
     h_ratio: f64,
     /// Courant number C = c0 dt / h.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     courant: f64,
     /// Angular frequency w (rad/s).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
     omega: f64,
     /// Pressure amplitude pA (Pa).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
     amplitude: f64,
     /// End time (s).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     t_end: f64,
     /// Time integrator.
     #[arg(long, value_enum, default_value_t = IntegratorName::LeapFrog)]
