@@ -56,7 +56,7 @@ pub use analytic::PipeSolution;
 pub use equations::{AcousticEquations, LinearAcoustics, Linearisation};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
-pub use kernel::{CubicSpline, Kernel};
+pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
 pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
 pub use particles::{FieldsMut, Particles, Role};

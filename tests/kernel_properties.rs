@@ -135,3 +135,51 @@ fn checker_rejects_a_wrong_derivative() {
         Err(KernelViolation::Derivative { .. })
     ));
 }
+
+/// The same properties for every kernel the crate ships, in 1D, 2D, 3D, f64 and f32.
+macro_rules! kernel_suite {
+    ($name:ident, $kernel:expr, $support:expr) => {
+        mod $name {
+            use super::*;
+            use sph_acoustics::*;
+
+            proptest! {
+                #![proptest_config(ProptestConfig::with_cases(48))]
+
+                #[test]
+                fn properties_f64(h in 1e-3f64..1e3, pts in proptest::collection::vec(proptest::array::uniform3(-1.25f64..1.25), 1..12)) {
+                    let s = $support * h;
+                    let p1: Vec<[f64; 1]> = pts.iter().map(|p| [p[0] * s]).collect();
+                    let p2: Vec<[f64; 2]> = pts.iter().map(|p| [p[0] * s, p[1] * s]).collect();
+                    let p3: Vec<[f64; 3]> = pts.iter().map(|p| [p[0] * s, p[1] * s, p[2] * s]).collect();
+                    prop_assert_eq!(checks::check_all::<f64, 1, _>(&$kernel, h, &p1), Ok(()));
+                    prop_assert_eq!(checks::check_all::<f64, 2, _>(&$kernel, h, &p2), Ok(()));
+                    prop_assert_eq!(checks::check_all::<f64, 3, _>(&$kernel, h, &p3), Ok(()));
+                }
+
+                #[test]
+                fn properties_f32(h in 1e-2f32..1e2, pts in proptest::collection::vec(proptest::array::uniform3(-1.25f32..1.25), 1..12)) {
+                    let s = $support * h;
+                    let p1: Vec<[f32; 1]> = pts.iter().map(|p| [p[0] * s]).collect();
+                    let p3: Vec<[f32; 3]> = pts.iter().map(|p| [p[0] * s, p[1] * s, p[2] * s]).collect();
+                    prop_assert_eq!(checks::check_all::<f32, 1, _>(&$kernel, h, &p1), Ok(()));
+                    prop_assert_eq!(checks::check_all::<f32, 3, _>(&$kernel, h, &p3), Ok(()));
+                }
+            }
+
+            #[test]
+            fn support_and_normalisation() {
+                let h = 0.37;
+                assert_eq!(Kernel::<f64, 2>::support_radius(&$kernel, h), $support * h);
+                approx::assert_relative_eq!(checks::normalisation::<f64, 1, _>(&$kernel, h), 1.0, max_relative = 1e-12);
+                approx::assert_relative_eq!(checks::normalisation::<f64, 2, _>(&$kernel, h), 1.0, max_relative = 1e-12);
+                approx::assert_relative_eq!(checks::normalisation::<f64, 3, _>(&$kernel, h), 1.0, max_relative = 1e-12);
+            }
+        }
+    };
+}
+
+kernel_suite!(cubic_spline_suite, CubicSpline, 2.0);
+kernel_suite!(wendland_c2_suite, WendlandC2, 2.0);
+kernel_suite!(wendland_c4_suite, WendlandC4, 2.0);
+kernel_suite!(quintic_spline_suite, QuinticSpline, 3.0);

@@ -8,13 +8,18 @@
 //!
 //! with $\mathbf x_{ij} = \mathbf x_i - \mathbf x_j$ and $r_{ij} = |\mathbf x_{ij}|$.
 //!
-//! [`CubicSpline`] is the default. [`checks`] runs any [`Kernel`] through the same
+//! [`CubicSpline`] is the default; [`WendlandC2`], [`WendlandC4`] and
+//! [`QuinticSpline`] are the alternatives. [`checks`] runs any [`Kernel`] through the same
 //! property tests the crate runs on its own kernels.
 
 pub mod checks;
 mod cubic_spline;
+mod quintic_spline;
+mod wendland;
 
 pub use cubic_spline::CubicSpline;
+pub use quintic_spline::QuinticSpline;
+pub use wendland::{WendlandC2, WendlandC4};
 
 use crate::scalar::Real;
 
