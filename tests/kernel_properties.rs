@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use sph_acoustics::kernel::checks::{self, KernelViolation};
-use sph_acoustics::{CubicSpline, Kernel, Real};
+use sph_acoustics::{CubicSpline, Kernel, QuinticSpline, Real, WendlandC2, WendlandC4};
 
 fn point_strategy<const D: usize>() -> impl Strategy<Value = [f64; D]> {
     // Offsets up to 2.5 h (beyond the 2h support) for h = 1; scaled below.
@@ -141,7 +141,6 @@ macro_rules! kernel_suite {
     ($name:ident, $kernel:expr, $support:expr) => {
         mod $name {
             use super::*;
-            use sph_acoustics::*;
 
             proptest! {
                 #![proptest_config(ProptestConfig::with_cases(48))]
