@@ -15,7 +15,9 @@ mod common;
 use clap::{Parser, ValueEnum};
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    AllPairs, CubicSpline, Integrator, LeapFrog, Linearisation, Pipe1d, PredictorCorrector, Role,
+    AcousticEquations, AllPairs, CorrectedAcoustics, CubicSpline, Integrator, Kernel, LeapFrog,
+    LinearAcoustics, Linearisation, Pipe1d, PredictorCorrector, QuinticSpline, Role, WendlandC2,
+    WendlandC4,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,6 +30,28 @@ enum IntegratorName {
     LeapFrog,
     /// Liu & Liu predictor-corrector leap-frog.
     PredictorCorrector,
+}
+
+/// Smoothing kernels offered on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum KernelName {
+    /// Monaghan-Lattanzio cubic spline, support 2h (default, the paper's).
+    Cubic,
+    /// Wendland C2, support 2h.
+    WendlandC2,
+    /// Wendland C4, support 2h.
+    WendlandC4,
+    /// Quintic spline, support 3h.
+    Quintic,
+}
+
+/// Corrections of the SPH operators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum CorrectionName {
+    /// Standard SPH, the paper's eqs (10)-(11).
+    None,
+    /// Kernel gradient correction (first-order consistent), `CorrectedAcoustics`.
+    Kgc,
 }
 
 /// Density factors of the equations.
@@ -64,6 +88,12 @@ struct Args {
     /// Time integrator.
     #[arg(long, value_enum, default_value_t = IntegratorName::LeapFrog)]
     integrator: IntegratorName,
+    /// Smoothing kernel.
+    #[arg(long, value_enum, default_value_t = KernelName::Cubic)]
+    kernel: KernelName,
+    /// Correction of the SPH operators.
+    #[arg(long, value_enum, default_value_t = CorrectionName::None)]
+    correction: CorrectionName,
     /// Density factors of the equations.
     #[arg(long, value_enum, default_value_t = LinearisationName::Paper)]
     linearisation: LinearisationName,
@@ -83,9 +113,19 @@ struct Outcome {
     wall_s: f64,
 }
 
-fn run<I: Integrator<f64, 1>>(pipe: &Pipe1d, integrator: I) -> sph_acoustics::Result<Outcome> {
+fn run<K, E, I>(
+    pipe: &Pipe1d,
+    kernel: K,
+    equations: E,
+    integrator: I,
+) -> sph_acoustics::Result<Outcome>
+where
+    K: Kernel<f64, 1>,
+    E: AcousticEquations<f64, 1>,
+    I: Integrator<f64, 1>,
+{
     let start = Instant::now();
-    let mut sim = pipe.build_with(CubicSpline, AllPairs, integrator)?;
+    let mut sim = pipe.build_with_equations(kernel, AllPairs, equations, integrator)?;
     let stats = sim.run(pipe.t_end)?;
     let wall_s = start.elapsed().as_secs_f64();
     let errors = pipe.errors(&sim);
@@ -156,6 +196,33 @@ fn write_outputs(
     Ok(())
 }
 
+/// Picks the equations and the integrator for `kernel` (static dispatch all the way down).
+fn with_kernel<K: Kernel<f64, 1>>(
+    args: &Args,
+    pipe: &Pipe1d,
+    kernel: K,
+) -> sph_acoustics::Result<Outcome> {
+    let (rho0, c0, linearisation) = (pipe.rho0, pipe.c0, pipe.linearisation);
+    match (args.correction, args.integrator) {
+        (CorrectionName::None, IntegratorName::LeapFrog) => {
+            let equations = LinearAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
+            run(pipe, kernel, equations, LeapFrog::new())
+        }
+        (CorrectionName::None, IntegratorName::PredictorCorrector) => {
+            let equations = LinearAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
+            run(pipe, kernel, equations, PredictorCorrector::new())
+        }
+        (CorrectionName::Kgc, IntegratorName::LeapFrog) => {
+            let equations = CorrectedAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
+            run(pipe, kernel, equations, LeapFrog::new())
+        }
+        (CorrectionName::Kgc, IntegratorName::PredictorCorrector) => {
+            let equations = CorrectedAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
+            run(pipe, kernel, equations, PredictorCorrector::new())
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let pipe = Pipe1d {
@@ -171,9 +238,11 @@ fn main() -> ExitCode {
         },
         ..Pipe1d::table1()
     };
-    let outcome = match args.integrator {
-        IntegratorName::LeapFrog => run(&pipe, LeapFrog::new()),
-        IntegratorName::PredictorCorrector => run(&pipe, PredictorCorrector::new()),
+    let outcome = match args.kernel {
+        KernelName::Cubic => with_kernel(&args, &pipe, CubicSpline),
+        KernelName::WendlandC2 => with_kernel(&args, &pipe, WendlandC2),
+        KernelName::WendlandC4 => with_kernel(&args, &pipe, WendlandC4),
+        KernelName::Quintic => with_kernel(&args, &pipe, QuinticSpline),
     };
     let outcome = match outcome {
         Ok(outcome) => outcome,

@@ -53,7 +53,7 @@ pub mod simulation;
 pub mod source;
 
 pub use analytic::PipeSolution;
-pub use equations::{AcousticEquations, LinearAcoustics, Linearisation};
+pub use equations::{AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};

@@ -7,10 +7,12 @@
 //! - the velocity rate $d\mathbf u_i/dt$ (momentum),
 //!
 //! and the equation of state $p(\delta\rho)$. [`LinearAcoustics`] is the paper's
-//! eqs (10)-(12).
+//! eqs (10)-(12); [`CorrectedAcoustics`] adds the kernel gradient correction.
 
+mod corrected_acoustics;
 mod linear_acoustics;
 
+pub use corrected_acoustics::CorrectedAcoustics;
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
 
 use crate::kernel::Kernel;

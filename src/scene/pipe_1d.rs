@@ -1,7 +1,7 @@
 //! The paper's 1D pipe: a plane wave driven from a source region into a quiet pipe.
 
 use crate::analytic::PipeSolution;
-use crate::equations::{LinearAcoustics, Linearisation};
+use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
 use crate::error::{finite, positive, Error, Result};
 use crate::integrator::{Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
@@ -13,8 +13,13 @@ use crate::simulation::{Simulation, SimulationBuilder};
 use crate::source::PlaneWave;
 
 /// The pipe with the default parts (cubic spline, all-pair search, leap-frog).
-pub type PipeSimulation<T, K = CubicSpline, N = AllPairs, I = LeapFrog<T, 1>> =
-    Simulation<T, 1, K, N, LinearAcoustics<T>, I, PlaneWave<T, 1>>;
+pub type PipeSimulation<
+    T,
+    K = CubicSpline,
+    N = AllPairs,
+    I = LeapFrog<T, 1>,
+    E = LinearAcoustics<T>,
+> = Simulation<T, 1, K, N, E, I, PlaneWave<T, 1>>;
 
 /// The paper's pipe problem (section 3 and Table 1).
 ///
@@ -195,9 +200,28 @@ impl Pipe1d {
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
-        let particles = self.particles::<T>()?;
         let equations = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
             .with_linearisation(self.linearisation);
+        self.build_with_equations(kernel, search, equations, integrator)
+    }
+
+    /// The pipe with the given kernel, search, equations and integrator (the equations
+    /// should use this pipe's `rho0`, `c0` and linearisation).
+    pub fn build_with_equations<T, K, N, E, I>(
+        &self,
+        kernel: K,
+        search: N,
+        equations: E,
+        integrator: I,
+    ) -> Result<PipeSimulation<T, K, N, I, E>>
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        E: AcousticEquations<T, 1>,
+        I: Integrator<T, 1>,
+    {
+        let particles = self.particles::<T>()?;
         let source = PlaneWave::new(
             T::of(self.amplitude),
             T::of(self.omega),
@@ -220,12 +244,13 @@ impl Pipe1d {
 
     /// Errors of a pipe simulation against [`solution`](Self::solution) at its current
     /// time, over the fluid particles: the reached region is `x <= x_source_end + c0 t`.
-    pub fn errors<T, K, N, I>(&self, sim: &PipeSimulation<T, K, N, I>) -> ErrorNorms
+    pub fn errors<T, K, N, I, E>(&self, sim: &PipeSimulation<T, K, N, I, E>) -> ErrorNorms
     where
         T: Real,
         K: Kernel<T, 1>,
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
+        E: AcousticEquations<T, 1>,
     {
         let exact = self.solution::<f64>();
         let t = sim.t().as_f64();
