@@ -101,7 +101,7 @@ fn identity<T: Real, const D: usize>() -> [[T; D]; D] {
 /// Inverse of a small matrix (D = 1, 2, 3), `None` if singular relative to its scale.
 fn invert<T: Real, const D: usize>(m: [[T; D]; D]) -> Option<[[T; D]; D]> {
     let scale = m.iter().flatten().fold(T::zero(), |s, v| s.max(v.abs()));
-    if !(scale > T::zero()) || !scale.is_finite() {
+    if scale.is_nan() || scale <= T::zero() || !scale.is_finite() {
         return None;
     }
     let tiny = T::epsilon() * T::of(1e3);
@@ -257,17 +257,17 @@ mod tests {
     fn inverse_of_small_matrices() {
         let m2: [[f64; 2]; 2] = [[2.0, 1.0], [1.0, 3.0]];
         let i2 = invert(m2).unwrap();
-        for a in 0..2 {
+        for (a, row) in m2.iter().enumerate() {
             for b in 0..2 {
-                let v: f64 = (0..2).map(|k| m2[a][k] * i2[k][b]).sum();
+                let v: f64 = (0..2).map(|k| row[k] * i2[k][b]).sum();
                 assert!((v - if a == b { 1.0 } else { 0.0 }).abs() < 1e-15);
             }
         }
         let m3: [[f64; 3]; 3] = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]];
         let i3 = invert(m3).unwrap();
-        for a in 0..3 {
+        for (a, row) in m3.iter().enumerate() {
             for b in 0..3 {
-                let v: f64 = (0..3).map(|k| m3[a][k] * i3[k][b]).sum();
+                let v: f64 = (0..3).map(|k| row[k] * i3[k][b]).sum();
                 assert!((v - if a == b { 1.0 } else { 0.0 }).abs() < 1e-14);
             }
         }
