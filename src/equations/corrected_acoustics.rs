@@ -254,6 +254,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // index notation is clearer for M M^-1 = I
     fn inverse_of_small_matrices() {
         let m2: [[f64; 2]; 2] = [[2.0, 1.0], [1.0, 3.0]];
         let i2 = invert(m2).unwrap();
