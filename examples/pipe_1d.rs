@@ -14,45 +14,11 @@ mod common;
 
 use clap::{Parser, ValueEnum};
 use common::plot::{Mark, Plot, Series};
-use sph_acoustics::{
-    AcousticEquations, AllPairs, CorrectedAcoustics, CubicSpline, Integrator, Kernel, LeapFrog,
-    LinearAcoustics, Linearisation, Pipe1d, PredictorCorrector, QuinticSpline, Role, WendlandC2,
-    WendlandC4,
-};
+use common::schemes::{CorrectionName, IntegratorName, KernelName, Scheme, SchemeVisitor};
+use sph_acoustics::{AcousticEquations, AllPairs, Integrator, Kernel, Linearisation, Pipe1d, Role};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
-
-/// Time integrators offered on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum IntegratorName {
-    /// Symplectic kick-drift-kick leap-frog (default).
-    LeapFrog,
-    /// Liu & Liu predictor-corrector leap-frog.
-    PredictorCorrector,
-}
-
-/// Smoothing kernels offered on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum KernelName {
-    /// Monaghan-Lattanzio cubic spline, support 2h (default, the paper's).
-    Cubic,
-    /// Wendland C2, support 2h.
-    WendlandC2,
-    /// Wendland C4, support 2h.
-    WendlandC4,
-    /// Quintic spline, support 3h.
-    Quintic,
-}
-
-/// Corrections of the SPH operators.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum CorrectionName {
-    /// Standard SPH, the paper's eqs (10)-(11).
-    None,
-    /// Kernel gradient correction (first-order consistent), `CorrectedAcoustics`.
-    Kgc,
-}
 
 /// Density factors of the equations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -111,6 +77,21 @@ struct Outcome {
     errors: sph_acoustics::ErrorNorms,
     stats: sph_acoustics::RunStats,
     wall_s: f64,
+}
+
+/// Runs the pipe with whatever parts the command line chose.
+struct RunPipe<'a>(&'a Pipe1d);
+
+impl SchemeVisitor for RunPipe<'_> {
+    type Output = sph_acoustics::Result<Outcome>;
+    fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
+    where
+        K: Kernel<f64, 1> + Copy,
+        E: AcousticEquations<f64, 1>,
+        I: Integrator<f64, 1>,
+    {
+        run(self.0, kernel, equations, integrator)
+    }
 }
 
 fn run<K, E, I>(
@@ -196,33 +177,6 @@ fn write_outputs(
     Ok(())
 }
 
-/// Picks the equations and the integrator for `kernel` (static dispatch all the way down).
-fn with_kernel<K: Kernel<f64, 1>>(
-    args: &Args,
-    pipe: &Pipe1d,
-    kernel: K,
-) -> sph_acoustics::Result<Outcome> {
-    let (rho0, c0, linearisation) = (pipe.rho0, pipe.c0, pipe.linearisation);
-    match (args.correction, args.integrator) {
-        (CorrectionName::None, IntegratorName::LeapFrog) => {
-            let equations = LinearAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
-            run(pipe, kernel, equations, LeapFrog::new())
-        }
-        (CorrectionName::None, IntegratorName::PredictorCorrector) => {
-            let equations = LinearAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
-            run(pipe, kernel, equations, PredictorCorrector::new())
-        }
-        (CorrectionName::Kgc, IntegratorName::LeapFrog) => {
-            let equations = CorrectedAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
-            run(pipe, kernel, equations, LeapFrog::new())
-        }
-        (CorrectionName::Kgc, IntegratorName::PredictorCorrector) => {
-            let equations = CorrectedAcoustics::new(rho0, c0)?.with_linearisation(linearisation);
-            run(pipe, kernel, equations, PredictorCorrector::new())
-        }
-    }
-}
-
 fn main() -> ExitCode {
     let args = Args::parse();
     let pipe = Pipe1d {
@@ -238,12 +192,15 @@ fn main() -> ExitCode {
         },
         ..Pipe1d::table1()
     };
-    let outcome = match args.kernel {
-        KernelName::Cubic => with_kernel(&args, &pipe, CubicSpline),
-        KernelName::WendlandC2 => with_kernel(&args, &pipe, WendlandC2),
-        KernelName::WendlandC4 => with_kernel(&args, &pipe, WendlandC4),
-        KernelName::Quintic => with_kernel(&args, &pipe, QuinticSpline),
+    let scheme = Scheme {
+        kernel: args.kernel,
+        correction: args.correction,
+        integrator: args.integrator,
+        linearisation: pipe.linearisation,
     };
+    let outcome = scheme
+        .dispatch(pipe.rho0, pipe.c0, RunPipe(&pipe))
+        .and_then(|r| r);
     let outcome = match outcome {
         Ok(outcome) => outcome,
         Err(e) => {

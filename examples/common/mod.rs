@@ -5,6 +5,8 @@
 #![allow(dead_code)]
 
 pub mod plot;
+pub mod schemes;
+pub mod wave_1d;
 
 use std::error::Error;
 use std::fs;

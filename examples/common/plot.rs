@@ -100,6 +100,12 @@ impl Plot {
         self
     }
 
+    /// Logarithmic x axis only.
+    pub fn log_x_only(mut self) -> Self {
+        self.log_x = true;
+        self
+    }
+
     /// Adds a series.
     pub fn with(mut self, series: Series) -> Self {
         self.series.push(series);

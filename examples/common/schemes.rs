@@ -1,0 +1,115 @@
+//! The scheme choices every example offers on its command line (kernel, correction,
+//! integrator), and a static dispatch from those names to the crate's types.
+
+use clap::ValueEnum;
+use sph_acoustics::*;
+
+/// Smoothing kernels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KernelName {
+    /// Monaghan-Lattanzio cubic spline, support 2h (default, the paper's).
+    Cubic,
+    /// Wendland C2, support 2h.
+    WendlandC2,
+    /// Wendland C4, support 2h.
+    WendlandC4,
+    /// Quintic spline, support 3h.
+    Quintic,
+}
+
+/// Corrections of the SPH operators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CorrectionName {
+    /// Standard SPH, the paper's eqs (10)-(11).
+    None,
+    /// Kernel gradient correction (first-order consistent), `CorrectedAcoustics`.
+    Kgc,
+}
+
+/// Time integrators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorName {
+    /// Symplectic kick-drift-kick leap-frog (default).
+    LeapFrog,
+    /// Liu & Liu predictor-corrector leap-frog.
+    PredictorCorrector,
+}
+
+/// Something to do with a fully typed scheme: `visit` is monomorphised for every
+/// combination, so the hot loops see concrete types.
+pub trait SchemeVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Called once with the chosen parts.
+    fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
+    where
+        K: Kernel<f64, 1> + Copy,
+        E: AcousticEquations<f64, 1>,
+        I: Integrator<f64, 1>;
+}
+
+/// The parts named on the command line, for a medium `rho0`, `c0`.
+#[derive(Debug, Clone, Copy)]
+pub struct Scheme {
+    /// Kernel.
+    pub kernel: KernelName,
+    /// Correction.
+    pub correction: CorrectionName,
+    /// Integrator.
+    pub integrator: IntegratorName,
+    /// Density factors.
+    pub linearisation: Linearisation,
+}
+
+impl Scheme {
+    /// Builds the parts and calls `visitor` with them.
+    pub fn dispatch<V: SchemeVisitor>(&self, rho0: f64, c0: f64, visitor: V) -> Result<V::Output> {
+        match self.kernel {
+            KernelName::Cubic => self.with_kernel(rho0, c0, CubicSpline, visitor),
+            KernelName::WendlandC2 => self.with_kernel(rho0, c0, WendlandC2, visitor),
+            KernelName::WendlandC4 => self.with_kernel(rho0, c0, WendlandC4, visitor),
+            KernelName::Quintic => self.with_kernel(rho0, c0, QuinticSpline, visitor),
+        }
+    }
+
+    fn with_kernel<K: Kernel<f64, 1> + Copy, V: SchemeVisitor>(
+        &self,
+        rho0: f64,
+        c0: f64,
+        kernel: K,
+        visitor: V,
+    ) -> Result<V::Output> {
+        let standard = LinearAcoustics::new(rho0, c0)?.with_linearisation(self.linearisation);
+        let corrected = CorrectedAcoustics::new(rho0, c0)?.with_linearisation(self.linearisation);
+        Ok(match (self.correction, self.integrator) {
+            (CorrectionName::None, IntegratorName::LeapFrog) => {
+                visitor.visit(kernel, standard, LeapFrog::new())
+            }
+            (CorrectionName::None, IntegratorName::PredictorCorrector) => {
+                visitor.visit(kernel, standard, PredictorCorrector::new())
+            }
+            (CorrectionName::Kgc, IntegratorName::LeapFrog) => {
+                visitor.visit(kernel, corrected, LeapFrog::new())
+            }
+            (CorrectionName::Kgc, IntegratorName::PredictorCorrector) => {
+                visitor.visit(kernel, corrected, PredictorCorrector::new())
+            }
+        })
+    }
+
+    /// Runs `f` with the kernel alone (for analyses that need no simulation).
+    pub fn kernel_value<R>(&self, f: impl KernelFn<R>) -> R {
+        match self.kernel {
+            KernelName::Cubic => f.call(&CubicSpline),
+            KernelName::WendlandC2 => f.call(&WendlandC2),
+            KernelName::WendlandC4 => f.call(&WendlandC4),
+            KernelName::Quintic => f.call(&QuinticSpline),
+        }
+    }
+}
+
+/// A function generic over the kernel, for [`Scheme::kernel_value`].
+pub trait KernelFn<R> {
+    /// Called with the chosen kernel.
+    fn call<K: Kernel<f64, 1>>(self, kernel: &K) -> R;
+}
