@@ -6,8 +6,9 @@
 //! ```
 //!
 //! Prints a table, writes `convergence.csv` and `convergence.png` into `--out`, and ends
-//! with `order=.. rms_finest=.. wall_s=..`, the order being the least-squares slope of
-//! log(rms) against log(dx) over all resolutions.
+//! with `order=.. order_fine=.. rms_finest=.. wall_s=..`: `order` is the least-squares
+//! slope of log(rms) against log(dx) over all resolutions, `order_fine` over the four
+//! finest.
 
 mod common;
 
@@ -133,6 +134,9 @@ fn main() -> ExitCode {
     }
     let points: Vec<(f64, f64)> = rows.iter().map(|r| (r[1], r[2])).collect();
     let order = log_log_slope(&points);
+    // The local order over the four finest resolutions (about 100..300 ppw), where the
+    // lattice error floor of standard SPH at non-integer h/dx shows.
+    let order_fine = log_log_slope(&points[points.len().saturating_sub(4)..]);
     let result = (|| -> Result<(), Box<dyn std::error::Error>> {
         let dir = common::out_dir(&args.out)?;
         common::write_csv(
@@ -171,7 +175,7 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     }
     println!(
-        "order={order:.3} rms_finest={:.4e} wall_s={wall_s:.3}",
+        "order={order:.3} order_fine={order_fine:.3} rms_finest={:.4e} wall_s={wall_s:.3}",
         points[points.len() - 1].1
     );
     ExitCode::SUCCESS

@@ -45,6 +45,95 @@ struct Args {
     /// Output folder.
     #[arg(long, default_value = "out/dispersion")]
     out: PathBuf,
+    /// Also print and write the table for every kernel, h/dx in {1.3, 2, 2.6, 3.25, 4}
+    /// and correction (lattice analysis, each checked by a simulation at 20 ppw).
+    #[arg(long)]
+    table: bool,
+}
+
+/// Every kernel, h/dx and correction: phase speed at 10, 20, 40 points per wavelength and
+/// the long-wave limit from the analysis, and the simulated value at 20.
+fn write_table(args: &Args) -> Result<Vec<String>, Box<dyn std::error::Error>> {
+    let mut lines = vec![
+        "| kernel | h/dx | correction | 10 ppw | 20 ppw | 20 ppw (simulated) | 40 ppw | long-wave limit |".to_string(),
+        "|---|---|---|---|---|---|---|---|".to_string(),
+    ];
+    let mut rows = Vec::new();
+    for (k, kernel) in [
+        KernelName::Cubic,
+        KernelName::WendlandC2,
+        KernelName::WendlandC4,
+        KernelName::Quintic,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for h_ratio in [1.3, 2.0, 2.6, 3.25, 4.0] {
+            for (c, correction) in [CorrectionName::None, CorrectionName::Kgc]
+                .into_iter()
+                .enumerate()
+            {
+                let scheme = Scheme {
+                    kernel,
+                    correction,
+                    integrator: args.integrator,
+                    linearisation: Linearisation::Strict,
+                };
+                let predict = |ppw: f64, courant: f64| {
+                    scheme.kernel_value(Predict {
+                        ppw,
+                        h_ratio,
+                        courant,
+                        corrected: correction == CorrectionName::Kgc,
+                        leap_frog: args.integrator == IntegratorName::LeapFrog,
+                    })
+                };
+                let case = WaveCase {
+                    ppw: 20.0,
+                    h_ratio,
+                    courant: args.courant,
+                    periods: 2.0,
+                    window: 4.0,
+                };
+                let simulated = scheme
+                    .dispatch(1.0, 1.0, Run(case))
+                    .and_then(|r| r)
+                    .map(|o| o.phase_speed_ratio)
+                    .unwrap_or(f64::NAN);
+                let values = [
+                    predict(10.0, args.courant),
+                    predict(20.0, args.courant),
+                    simulated,
+                    predict(40.0, args.courant),
+                    predict(1e5, 1e-6),
+                ];
+                lines.push(format!(
+                    "| {kernel:?} | {h_ratio} | {correction:?} | {:.5} | {:.5} | {:.5} | {:.5} | {:.6} |",
+                    values[0], values[1], values[2], values[3], values[4]
+                ));
+                rows.push(vec![
+                    k as f64, h_ratio, c as f64, values[0], values[1], values[2], values[3],
+                    values[4],
+                ]);
+            }
+        }
+    }
+    let dir = common::out_dir(&args.out)?;
+    common::write_csv(
+        &dir.join("dispersion_table.csv"),
+        &[
+            "kernel_index",
+            "h_ratio",
+            "corrected",
+            "ppw10",
+            "ppw20",
+            "ppw20_simulated",
+            "ppw40",
+            "long_wave_limit",
+        ],
+        rows,
+    )?;
+    Ok(lines)
 }
 
 struct Run(WaveCase);
@@ -133,6 +222,15 @@ fn main() -> ExitCode {
                 rows.push(vec![ppw, o.phase_speed_ratio, predicted, o.amplitude_ratio]);
             }
             Err(e) => println!("{ppw:>6} failed: {e}"),
+        }
+    }
+    if args.table {
+        match write_table(&args) {
+            Ok(lines) => lines.iter().for_each(|l| println!("{l}")),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
         }
     }
     let wall_s = start.elapsed().as_secs_f64();
