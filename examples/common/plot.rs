@@ -18,6 +18,33 @@ fn register_font() {
     });
 }
 
+/// A short tick label for a log axis: 3 significant digits, trailing zeros dropped,
+/// scientific notation outside 1e-3 ..= 1e4.
+pub fn log_tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-3..1e4).contains(&a) {
+        let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{v:.2e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
+        format!("{mantissa}e{exponent}")
+    }
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Mark {
@@ -29,6 +56,24 @@ pub enum Mark {
     LinePoints,
     /// A dashed polyline (for fits and references).
     Dashed,
+    /// Open triangles at the points (a second point type).
+    Triangles,
+    /// Crosses at the points (a third point type).
+    Crosses,
+}
+
+/// Where the legend box sits inside the plotting area.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    /// Top right corner (the default).
+    #[default]
+    UpperRight,
+    /// Top left corner.
+    UpperLeft,
+    /// Bottom right corner.
+    LowerRight,
+    /// Bottom left corner.
+    LowerLeft,
 }
 
 /// One labelled data series.
@@ -40,6 +85,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// How it is drawn.
     pub mark: Mark,
+    /// Colour `(r, g, b)`; `None` picks the palette colour of the series' index.
+    pub color: Option<(u8, u8, u8)>,
 }
 
 impl Series {
@@ -49,7 +96,14 @@ impl Series {
             label: label.into(),
             points,
             mark,
+            color: None,
         }
+    }
+
+    /// Draws the series in the colour `(r, g, b)` (e.g. a fit in the colour of its data).
+    pub fn with_color(mut self, color: (u8, u8, u8)) -> Self {
+        self.color = Some(color);
+        self
     }
 }
 
@@ -72,6 +126,8 @@ pub struct Plot {
     pub x_range: Option<(f64, f64)>,
     /// Optional fixed y range.
     pub y_range: Option<(f64, f64)>,
+    /// Where the legend goes.
+    pub legend: Legend,
 }
 
 impl Plot {
@@ -90,7 +146,14 @@ impl Plot {
             series: Vec::new(),
             x_range: None,
             y_range: None,
+            legend: Legend::UpperRight,
         }
+    }
+
+    /// Moves the legend.
+    pub fn legend_at(mut self, legend: Legend) -> Self {
+        self.legend = legend;
+        self
     }
 
     /// Sets both log flags.
@@ -176,16 +239,26 @@ impl Plot {
             .x_label_area_size(48)
             .y_label_area_size(78)
             .build_cartesian_2d(x, y)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
+            .light_line_style(RGBColor(235, 235, 235));
+        // Log axes get short labels (plotters prints them with float noise otherwise).
+        let short = |v: &f64| log_tick_label(*v);
+        if self.log_x {
+            mesh.x_label_formatter(&short);
+        }
+        if self.log_y {
+            mesh.y_label_formatter(&short);
+        }
+        mesh.draw()?;
         for (index, series) in self.series.iter().enumerate() {
-            let color = Palette99::pick(index).to_rgba();
+            let color = match series.color {
+                Some((r, g, b)) => RGBColor(r, g, b).to_rgba(),
+                None => Palette99::pick(index).to_rgba(),
+            };
             let points: Vec<(f64, f64)> = series
                 .points
                 .iter()
@@ -237,6 +310,24 @@ impl Plot {
                         .label(&series.label)
                         .legend(move |(x, y)| Circle::new((x + 10, y), 3, legend_color.filled()));
                 }
+                Mark::Triangles => {
+                    let style = color.stroke_width(2);
+                    chart
+                        .draw_series(points.iter().map(|p| TriangleMarker::new(*p, 5, style)))?
+                        .label(&series.label)
+                        .legend(move |(x, y)| {
+                            TriangleMarker::new((x + 10, y), 5, legend_color.stroke_width(2))
+                        });
+                }
+                Mark::Crosses => {
+                    let style = color.stroke_width(2);
+                    chart
+                        .draw_series(points.iter().map(|p| Cross::new(*p, 4, style)))?
+                        .label(&series.label)
+                        .legend(move |(x, y)| {
+                            Cross::new((x + 10, y), 4, legend_color.stroke_width(2))
+                        });
+                }
             }
         }
         chart
@@ -244,7 +335,12 @@ impl Plot {
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(match self.legend {
+                Legend::UpperRight => SeriesLabelPosition::UpperRight,
+                Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+                Legend::LowerRight => SeriesLabelPosition::LowerRight,
+                Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+            })
             .draw()?;
         root.present()?;
         Ok(())
