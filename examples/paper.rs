@@ -411,9 +411,17 @@ fn line_figure(
     }
     let rows = sweep(ctx, name, &cases);
     let mut plot = Plot::new(title, x_label, eps_label()).legend_at(Legend::UpperLeft);
-    for &l in lines {
+    let mut top: f64 = 0.0;
+    for (k, &l) in lines.iter().enumerate() {
         let pts = points(&rows, |c| get_line(c) == l, get_x, |m| m.eps_wave);
-        plot = plot.with(Series::new(line_label(l), pts, Mark::LinePoints));
+        top = pts.iter().map(|p| p.1).fold(top, f64::max);
+        plot = plot.with(
+            Series::new(line_label(l), pts, Mark::LinePoints).with_color(COLORS[k % COLORS.len()]),
+        );
+    }
+    // Linear axes from zero, as in the paper: a small change looks small.
+    if top > 0.0 {
+        plot.y_range = Some((0.0, 1.1 * top));
     }
     write_figure(ctx, name, &plot, &rows)?;
     report_failures(ctx, name, &rows)?;
@@ -770,6 +778,83 @@ fn front(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Number of bisection steps on dx after the grid search of the cheapest configurations.
+const REFINE_STEPS: usize = 4;
+
+/// Sharpens each grid candidate: bisects (geometrically) dx between the candidate and
+/// the next coarser grid spacing, keeping the coarsest dx that still reaches the paper's
+/// base-case error with a finite field and a largest error below pA. At a fixed
+/// integrator, h/dx and C the cost falls with dx, so the coarsest passing dx is the
+/// cheapest.
+fn refine_dx<'a>(
+    ctx: &Ctx,
+    candidates: Vec<(&'a str, Option<Row>)>,
+) -> Vec<(&'a str, Option<Row>)> {
+    let passes = |o: &Outcome| {
+        o.as_ref()
+            .is_ok_and(|m| m.eps_wave <= PAPER_BASE_EPS && m.max <= 1.0)
+    };
+    let mut state: Vec<(Option<Row>, f64)> = candidates
+        .iter()
+        .map(|(_, row)| {
+            let hi = row.as_ref().map_or(f64::NAN, |r| {
+                DX_GRID
+                    .iter()
+                    .copied()
+                    .find(|&d| d > r.case.dx)
+                    .unwrap_or(f64::NAN)
+            });
+            (row.clone(), hi)
+        })
+        .collect();
+    for _ in 0..REFINE_STEPS {
+        let mids: Vec<Case> = state
+            .iter()
+            .filter_map(|(row, hi)| {
+                let r = row.as_ref()?;
+                hi.is_finite().then(|| Case {
+                    dx: ((r.case.dx * hi).sqrt() * 1e4).round() / 1e4,
+                    ..r.case
+                })
+            })
+            .collect();
+        if mids.is_empty() {
+            break;
+        }
+        let outcomes = ctx.runner.run("refine", &mids);
+        for (mid, outcome) in mids.iter().zip(outcomes) {
+            for (row, hi) in state.iter_mut() {
+                let Some(r) = row.as_mut() else { continue };
+                if !(hi.is_finite()
+                    && r.case
+                        == Case {
+                            dx: r.case.dx,
+                            ..*mid
+                        })
+                {
+                    continue;
+                }
+                if mid.dx <= r.case.dx || mid.dx >= *hi {
+                    *hi = f64::NAN;
+                } else if passes(&outcome) {
+                    *r = Row {
+                        case: *mid,
+                        outcome: outcome.clone(),
+                        status: Status::Ok,
+                    };
+                } else {
+                    *hi = mid.dx;
+                }
+            }
+        }
+    }
+    candidates
+        .into_iter()
+        .zip(state)
+        .map(|((label, _), (row, _))| (label, row))
+        .collect()
+}
+
 /// Runs `case` `repeats` times on this thread and returns the fastest and its outcome.
 fn time_serially(case: &Case, repeats: usize, clock: Clock) -> Outcome {
     let mut best: Option<Measured> = None;
@@ -947,6 +1032,7 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
             cheapest_of(&|c| c.scheme == Scheme::LeapFrog && c.h_ratio == h0 && c.courant == 0.05),
         ),
     ];
+    let candidates = refine_dx(ctx, candidates);
     // Retime the candidates and the paper's configuration serially, in this process.
     let paper_lf = Case {
         h_ratio: 3.25,

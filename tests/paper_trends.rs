@@ -58,7 +58,10 @@ fn eps_rises_with_frequency_faster_than_linearly() {
         .map(|&omega| eps(Pipe1d { omega, ..coarse() }))
         .collect();
     for k in 1..omegas.len() {
-        assert!(e[k] > e[k - 1], "eps not rising with w: {omegas:?} -> {e:?}");
+        assert!(
+            e[k] > e[k - 1],
+            "eps not rising with w: {omegas:?} -> {e:?}"
+        );
     }
     // Faster than linearly over the paper's range: from 25 to 200 rad/s eps grows more
     // than the 8-fold of an error proportional to w (measured here: about 13-fold). The
@@ -77,7 +80,10 @@ fn eps_rises_with_frequency_faster_than_linearly() {
     // the last one (100 -> 200 rad/s) by more than 2.
     let growth: Vec<f64> = (1..omegas.len()).map(|k| e[k] / e[k - 1]).collect();
     for g in growth.windows(2) {
-        assert!(g[1] > g[0], "growth per doubling not increasing: {growth:?}");
+        assert!(
+            g[1] > g[0],
+            "growth per doubling not increasing: {growth:?}"
+        );
     }
     assert!(growth[2] > 2.0, "100 -> 200 rad/s: {growth:?}");
 }
