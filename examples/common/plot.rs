@@ -19,13 +19,13 @@ fn register_font() {
 }
 
 /// A short tick label for a log axis: 3 significant digits, trailing zeros dropped,
-/// scientific notation outside 1e-3 ..= 1e4.
+/// scientific notation outside 1e-2 ..= 1e4.
 pub fn log_tick_label(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
     let a = v.abs();
-    if (1e-3..1e4).contains(&a) {
+    if (1e-2..1e4).contains(&a) {
         let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
         let s = format!("{v:.decimals$}");
         if s.contains('.') {
