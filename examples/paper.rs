@@ -71,7 +71,11 @@ const SEARCH_COURANTS: [f64; 3] = [1.0, 1.5, 1.9];
 
 /// Regenerates the paper's figures and the error-against-time figure.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(
+    about = "Regenerates Figures 2-8 of Zhang et al. (2015) and an error-against-run-time \
+             (Pareto) figure from scratch, as CSV and PNG",
+    long_about = None
+)]
 struct Args {
     #[command(subcommand)]
     figure: Figure,
@@ -469,7 +473,8 @@ fn report_failures(ctx: &Ctx, name: &str, rows: &[Row]) -> Result<(), Box<dyn Er
     } else {
         std::fs::write(&path, text)?;
         println!(
-            "{name}: {degraded} degraded cases (eps_wave > {DEGRADED_FACTOR} x the lowest-C value, or max error > pA), all listed in {}",
+            "{name}: {} failed and {degraded} degraded cases (eps_wave > {DEGRADED_FACTOR} x the lowest-C value, or max error > pA), all listed in {}",
+            rows.iter().filter(|r| r.status == Status::Failed).count(),
             path.display()
         );
     }
