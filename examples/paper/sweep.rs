@@ -183,31 +183,11 @@ impl Measured {
 /// A case's result: measurements, or the error the library returned.
 pub type Outcome = Result<Measured, String>;
 
-/// CPU time of the calling thread (s), where the platform offers one.
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+/// CPU time of the calling thread (s), from the `cpu-time` crate.
 pub fn thread_cpu_s() -> Option<f64> {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock_id: i32, tp: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec with the C layout of 64-bit Linux.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then_some(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
-}
-
-/// CPU time of the calling thread (s), where the platform offers one.
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-pub fn thread_cpu_s() -> Option<f64> {
-    None
+    cpu_time::ThreadTime::try_now()
+        .ok()
+        .map(|t| t.as_duration().as_secs_f64())
 }
 
 fn simulate<I: Integrator<f64, 1>>(pipe: &Pipe1d, integrator: I) -> Outcome {
