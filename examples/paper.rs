@@ -37,6 +37,7 @@ mod sweep;
 
 use clap::{Parser, Subcommand};
 use common::plot::{Legend, Mark, Plot, Series};
+use common::schemes::{CorrectionName, KernelName};
 use fit::PowerLaw;
 use sph_acoustics::{AllPairs, CubicSpline, LeapFrog, Role};
 use std::error::Error;
@@ -68,6 +69,23 @@ const LEAPFROG_COURANTS: [f64; 13] = [
 const PC_COURANTS: [f64; 10] = [0.05, 0.10, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6];
 const SEARCH_H_RATIOS: [f64; 4] = [2.0, 2.5, 3.0, 4.0];
 const SEARCH_COURANTS: [f64; 3] = [1.0, 1.5, 1.9];
+/// The kernels and corrections beyond the paper's (issue "Accuracy"), on the Pareto plot.
+const ACCURACY_SCHEMES: [(KernelName, CorrectionName); 7] = [
+    (KernelName::Cubic, CorrectionName::Kgc),
+    (KernelName::WendlandC2, CorrectionName::None),
+    (KernelName::WendlandC2, CorrectionName::Kgc),
+    (KernelName::WendlandC4, CorrectionName::None),
+    (KernelName::WendlandC4, CorrectionName::Kgc),
+    (KernelName::Quintic, CorrectionName::None),
+    (KernelName::Quintic, CorrectionName::Kgc),
+];
+const ACCURACY_H_RATIOS: [f64; 3] = [1.3, 2.0, 3.25];
+const ACCURACY_COURANTS: [f64; 2] = [1.0, 1.5];
+/// The Pareto grid of the accuracy schemes reaches finer spacings, for the
+/// ten-times-smaller target.
+const ACCURACY_DX: [f64; 8] = [0.015, 0.02, 0.03, 0.04, 0.06, 0.08, 0.10, 0.15];
+/// Ten times below the paper's base-case error.
+const TENFOLD_EPS: f64 = 1.6e-5;
 
 /// Regenerates the paper's figures and the error-against-time figure.
 #[derive(Debug, Parser)]
@@ -194,7 +212,7 @@ impl Row {
     }
 }
 
-const CSV_HEADER: [&str; 17] = [
+const CSV_HEADER: [&str; 19] = [
     "dx_m",
     "h_ratio",
     "courant",
@@ -212,6 +230,8 @@ const CSV_HEADER: [&str; 17] = [
     "interactions",
     "wall_s",
     "cpu_s",
+    "kernel_0cubic_1wc2_2wc4_3quintic",
+    "correction_0none_1kgc",
 ];
 
 fn csv_row(row: &Row) -> Vec<f64> {
@@ -240,6 +260,8 @@ fn csv_row(row: &Row) -> Vec<f64> {
         ]),
         Err(_) => v.extend([f64::NAN; 9]),
     }
+    v.push(c.kernel as u8 as f64);
+    v.push(c.correction as u8 as f64);
     v
 }
 
@@ -885,6 +907,24 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
     for &h in SEARCH_H_RATIOS.iter().filter(|&&h| h != ctx.h_ratio) {
         cases.extend(dx_cases(ctx, Scheme::LeapFrog, &SEARCH_COURANTS, h));
     }
+    for (kernel, correction) in ACCURACY_SCHEMES {
+        for h_ratio in ACCURACY_H_RATIOS {
+            for courant in ACCURACY_COURANTS {
+                for dx in ACCURACY_DX {
+                    cases.push(Case {
+                        dx,
+                        h_ratio,
+                        courant,
+                        kernel,
+                        correction,
+                        ..Case::table1()
+                    });
+                }
+            }
+        }
+    }
+    let paper_parts =
+        |c: &Case| c.kernel == KernelName::Cubic && c.correction == CorrectionName::None;
     let rows = sweep(ctx, "pareto", &cases);
     let n_failed = rows.iter().filter(|r| r.status == Status::Failed).count();
     let n_degraded = rows.iter().filter(|r| r.status == Status::Degraded).count();
@@ -947,25 +987,37 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
     .log_log()
     .legend_at(Legend::LowerLeft);
     type Group<'a> = (&'a str, Box<dyn Fn(&Case) -> bool>, Mark);
-    let groups: [Group; 3] = [
+    let groups: [Group; 4] = [
         (
             "leap-frog, C 0.05-2.0",
-            Box::new(move |c: &Case| c.scheme == Scheme::LeapFrog && c.h_ratio == h0),
+            Box::new(move |c: &Case| {
+                c.scheme == Scheme::LeapFrog && c.h_ratio == h0 && paper_parts(c)
+            }),
             Mark::Points,
         ),
         (
             "predictor-corrector, C 0.05-0.6",
-            Box::new(|c: &Case| c.scheme == Scheme::PredictorCorrector),
+            Box::new(move |c: &Case| c.scheme == Scheme::PredictorCorrector && paper_parts(c)),
             Mark::Triangles,
         ),
         (
             "leap-frog, h/dx 2, 2.5, 3, 4, C 1.0-1.9",
-            Box::new(move |c: &Case| c.scheme == Scheme::LeapFrog && c.h_ratio != h0),
+            Box::new(move |c: &Case| {
+                c.scheme == Scheme::LeapFrog && c.h_ratio != h0 && paper_parts(c)
+            }),
             Mark::Crosses,
+        ),
+        (
+            "Wendland C2/C4, quintic, KGC; h/dx 1.3-3.25, C 1.0-1.5",
+            Box::new(move |c: &Case| !paper_parts(c)),
+            Mark::Points,
         ),
     ];
     let mut all_ok = Vec::new();
-    for ((label, keep, mark), color) in groups.iter().zip([COLORS[3], COLORS[0], COLORS[2]]) {
+    for ((label, keep, mark), color) in groups
+        .iter()
+        .zip([COLORS[3], COLORS[0], COLORS[2], COLORS[4]])
+    {
         let pts: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| keep(&r.case))
@@ -1026,15 +1078,26 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
         ("cheapest overall", cheapest_of(&|_| true)),
         (
             "cheapest leap-frog at the paper's h/dx",
-            cheapest_of(&|c| c.scheme == Scheme::LeapFrog && c.h_ratio == h0),
+            cheapest_of(&|c| c.scheme == Scheme::LeapFrog && c.h_ratio == h0 && paper_parts(c)),
         ),
         (
             "cheapest predictor-corrector at the paper's h/dx",
-            cheapest_of(&|c| c.scheme == Scheme::PredictorCorrector && c.h_ratio == h0),
+            cheapest_of(&|c| {
+                c.scheme == Scheme::PredictorCorrector && c.h_ratio == h0 && paper_parts(c)
+            }),
         ),
         (
             "cheapest at the paper's C 0.05 (leap-frog)",
-            cheapest_of(&|c| c.scheme == Scheme::LeapFrog && c.h_ratio == h0 && c.courant == 0.05),
+            cheapest_of(&|c| {
+                c.scheme == Scheme::LeapFrog
+                    && c.h_ratio == h0
+                    && c.courant == 0.05
+                    && paper_parts(c)
+            }),
+        ),
+        (
+            "cheapest with the paper's kernel and equations",
+            cheapest_of(&|c| paper_parts(c)),
         ),
     ];
     let candidates = refine_dx(ctx, candidates);
@@ -1051,7 +1114,7 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
     let mut report = String::new();
     writeln!(
         report,
-        "| configuration | integrator | dx (m) | h/dx | C | eps_wave | rms | {} (best of {repeats}) | paper config / this |",
+        "| configuration | integrator (kernel, correction) | dx (m) | h/dx | C | eps_wave | rms | {} (best of {repeats}) | paper config / this |",
         match clock {
             Clock::Cpu => "CPU s",
             Clock::Wall => "wall s",
@@ -1076,7 +1139,12 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
         writeln!(
             report,
             "| {label} | {} | {} | {} | {} | {:.3e} | {:.2e} | {:.4} | {:.1} |",
-            case.scheme.name(),
+            format!(
+                "{} ({}, {})",
+                case.scheme.name(),
+                case.kernel.name(),
+                case.correction.name()
+            ),
             case.dx,
             case.h_ratio,
             case.courant,
@@ -1123,6 +1191,58 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
                 report,
                 "| {label} | none reaches eps_wave <= 1.6e-4 | | | | | | | |"
             )?,
+        }
+    }
+    // Ten times below the paper's error: the cheapest run reaching it, and the most
+    // accurate run that costs no more than the paper's configuration.
+    let sane = |r: &Row| r.case.scheme != Scheme::LeapFrog || r.case.courant <= LEAPFROG_LIMIT;
+    let tenfold = rows
+        .iter()
+        .filter(|r| sane(r) && r.ok().is_some_and(|m| m.eps_wave <= TENFOLD_EPS))
+        .min_by(|a, b| {
+            let t = |r: &Row| r.ok().map_or(f64::INFINITY, |m| m.time(clock));
+            t(a).total_cmp(&t(b))
+        })
+        .cloned();
+    let within_paper_cost = rows
+        .iter()
+        .filter(|r| sane(r) && r.ok().is_some_and(|m| m.time(clock) <= base_time))
+        .min_by(|a, b| {
+            let e = |r: &Row| r.ok().map_or(f64::INFINITY, |m| m.eps_wave);
+            e(a).total_cmp(&e(b))
+        })
+        .cloned();
+    writeln!(report)?;
+    writeln!(
+        report,
+        "| beyond the paper | kernel | correction | dx (m) | h/dx | C | eps_wave | rms | time (s) | paper config / this |"
+    )?;
+    writeln!(report, "|---|---|---|---|---|---|---|---|---|---|")?;
+    for (label, row) in [
+        ("cheapest reaching eps_wave <= 1.6e-5", tenfold),
+        (
+            "most accurate at no more than the paper config's cost",
+            within_paper_cost,
+        ),
+    ] {
+        match row {
+            Some(r) => {
+                let m = time_serially(&r.case, repeats, clock);
+                let (eps, rms, t) = m.as_ref().map_or((f64::NAN, f64::NAN, f64::NAN), |m| {
+                    (m.eps_wave, m.rms, m.time(clock))
+                });
+                writeln!(
+                    report,
+                    "| {label} | {} | {} | {} | {} | {} | {eps:.3e} | {rms:.2e} | {t:.4} | {:.1} |",
+                    r.case.kernel.name(),
+                    r.case.correction.name(),
+                    r.case.dx,
+                    r.case.h_ratio,
+                    r.case.courant,
+                    base_time / t
+                )?;
+            }
+            None => writeln!(report, "| {label} | none in the sweep | | | | | | | | |")?,
         }
     }
     print!("{report}");

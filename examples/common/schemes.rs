@@ -5,7 +5,7 @@ use clap::ValueEnum;
 use sph_acoustics::*;
 
 /// Smoothing kernels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
 pub enum KernelName {
     /// Monaghan-Lattanzio cubic spline, support 2h (default, the paper's).
     Cubic,
@@ -18,12 +18,34 @@ pub enum KernelName {
 }
 
 /// Corrections of the SPH operators.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
 pub enum CorrectionName {
     /// Standard SPH, the paper's eqs (10)-(11).
     None,
     /// Kernel gradient correction (first-order consistent), `CorrectedAcoustics`.
     Kgc,
+}
+
+impl KernelName {
+    /// The command-line spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelName::Cubic => "cubic",
+            KernelName::WendlandC2 => "wendland-c2",
+            KernelName::WendlandC4 => "wendland-c4",
+            KernelName::Quintic => "quintic",
+        }
+    }
+}
+
+impl CorrectionName {
+    /// The command-line spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            CorrectionName::None => "none",
+            CorrectionName::Kgc => "kgc",
+        }
+    }
 }
 
 /// Time integrators.

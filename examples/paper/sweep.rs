@@ -4,9 +4,10 @@
 //! going when a case fails: the failure is printed with its error and kept in the
 //! outcome, never dropped.
 
+use crate::common::schemes::{self, CorrectionName, KernelName, SchemeVisitor};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use sph_acoustics::{AllPairs, CubicSpline, Integrator, LeapFrog, Pipe1d, PredictorCorrector};
+use sph_acoustics::{AcousticEquations, AllPairs, Integrator, Kernel, Pipe1d};
 use std::collections::HashMap;
 use std::fmt;
 use std::sync::Mutex;
@@ -66,9 +67,23 @@ pub struct Case {
     pub t_end: f64,
     /// Time integrator.
     pub scheme: Scheme,
+    /// Smoothing kernel.
+    pub kernel: KernelName,
+    /// Correction of the SPH operators.
+    pub correction: CorrectionName,
 }
 
-type Key = (u64, u64, u64, u64, u64, u64, Scheme);
+type Key = (
+    u64,
+    u64,
+    u64,
+    u64,
+    u64,
+    u64,
+    Scheme,
+    KernelName,
+    CorrectionName,
+);
 
 impl Case {
     /// Table 1 of the paper with the leap-frog.
@@ -82,6 +97,8 @@ impl Case {
             amplitude: p.amplitude,
             t_end: p.t_end,
             scheme: Scheme::LeapFrog,
+            kernel: KernelName::Cubic,
+            correction: CorrectionName::None,
         }
     }
 
@@ -107,6 +124,8 @@ impl Case {
             self.amplitude.to_bits(),
             self.t_end.to_bits(),
             self.scheme,
+            self.kernel,
+            self.correction,
         )
     }
 
@@ -119,14 +138,16 @@ impl Case {
     pub fn command(&self) -> String {
         format!(
             "cargo run --release --example pipe_1d -- --dx {} --h-ratio {} --courant {} \
-             --omega {} --amplitude {} --t-end {} --integrator {}",
+             --omega {} --amplitude {} --t-end {} --integrator {} --kernel {} --correction {}",
             self.dx,
             self.h_ratio,
             self.courant,
             self.omega,
             self.amplitude,
             self.t_end,
-            self.scheme.name()
+            self.scheme.name(),
+            self.kernel.name(),
+            self.correction.name()
         )
     }
 }
@@ -135,8 +156,10 @@ impl fmt::Display for Case {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} dx={} h/dx={} C={} w={} pA={} t={}",
+            "{} {} {} dx={} h/dx={} C={} w={} pA={} t={}",
             self.scheme.name(),
+            self.kernel.name(),
+            self.correction.name(),
             self.dx,
             self.h_ratio,
             self.courant,
@@ -190,11 +213,31 @@ pub fn thread_cpu_s() -> Option<f64> {
         .map(|t| t.as_duration().as_secs_f64())
 }
 
-fn simulate<I: Integrator<f64, 1>>(pipe: &Pipe1d, integrator: I) -> Outcome {
+/// Runs the pipe with the parts a [`Case`] names.
+struct Simulate<'a>(&'a Pipe1d);
+
+impl SchemeVisitor for Simulate<'_> {
+    type Output = Outcome;
+    fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Outcome
+    where
+        K: Kernel<f64, 1> + Copy,
+        E: AcousticEquations<f64, 1>,
+        I: Integrator<f64, 1>,
+    {
+        simulate(self.0, kernel, equations, integrator)
+    }
+}
+
+fn simulate<K, E, I>(pipe: &Pipe1d, kernel: K, equations: E, integrator: I) -> Outcome
+where
+    K: Kernel<f64, 1>,
+    E: AcousticEquations<f64, 1>,
+    I: Integrator<f64, 1>,
+{
     let cpu0 = thread_cpu_s();
     let start = Instant::now();
     let mut sim = pipe
-        .build_with(CubicSpline, AllPairs, integrator)
+        .build_with_equations(kernel, AllPairs, equations, integrator)
         .map_err(|e| e.to_string())?;
     let stats = sim.run(pipe.t_end).map_err(|e| e.to_string())?;
     let e = pipe.errors(&sim);
@@ -225,10 +268,18 @@ fn simulate<I: Integrator<f64, 1>>(pipe: &Pipe1d, integrator: I) -> Outcome {
 /// Runs one case on the calling thread.
 pub fn run_case(case: &Case) -> Outcome {
     let pipe = case.pipe();
-    match case.scheme {
-        Scheme::LeapFrog => simulate(&pipe, LeapFrog::new()),
-        Scheme::PredictorCorrector => simulate(&pipe, PredictorCorrector::new()),
-    }
+    let parts = schemes::Scheme {
+        kernel: case.kernel,
+        correction: case.correction,
+        integrator: match case.scheme {
+            Scheme::LeapFrog => schemes::IntegratorName::LeapFrog,
+            Scheme::PredictorCorrector => schemes::IntegratorName::PredictorCorrector,
+        },
+        linearisation: pipe.linearisation,
+    };
+    parts
+        .dispatch(pipe.rho0, pipe.c0, Simulate(&pipe))
+        .unwrap_or_else(|e| Err(e.to_string()))
 }
 
 /// Runs cases in parallel with a progress bar and a cache shared by all figures.
