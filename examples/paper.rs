@@ -1138,13 +1138,10 @@ fn pareto(ctx: &mut Ctx) -> Result<(), Box<dyn Error>> {
         });
         writeln!(
             report,
-            "| {label} | {} | {} | {} | {} | {:.3e} | {:.2e} | {:.4} | {:.1} |",
-            format!(
-                "{} ({}, {})",
-                case.scheme.name(),
-                case.kernel.name(),
-                case.correction.name()
-            ),
+            "| {label} | {} ({}, {}) | {} | {} | {} | {:.3e} | {:.2e} | {:.4} | {:.1} |",
+            case.scheme.name(),
+            case.kernel.name(),
+            case.correction.name(),
             case.dx,
             case.h_ratio,
             case.courant,
