@@ -40,6 +40,7 @@
 #![warn(clippy::all)]
 
 pub mod analytic;
+pub mod boundary;
 pub mod equations;
 pub mod error;
 pub mod integrator;
@@ -47,23 +48,32 @@ pub mod kernel;
 pub mod metrics;
 pub mod neighbor;
 pub mod particles;
+pub mod probe;
+pub mod pulse;
 pub mod scalar;
 pub mod scene;
 pub mod simulation;
 pub mod source;
+pub mod split_source;
 
 pub use analytic::PipeSolution;
-pub use equations::{AcousticEquations, LinearAcoustics, Linearisation};
+pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
+pub use equations::{
+    AcousticEquations, LinearAcoustics, Linearisation, PairState, PairwiseEquations,
+};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel};
 pub use metrics::ErrorNorms;
 pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
 pub use particles::{FieldsMut, Particles, Role};
+pub use probe::Probes;
+pub use pulse::GaussianPulse;
 pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
+pub use split_source::SplitSource;
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -10,8 +10,10 @@
 //! eqs (10)-(12).
 
 mod linear_acoustics;
+mod pairwise;
 
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
+pub use pairwise::{PairState, PairwiseEquations};
 
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;

@@ -5,3 +5,11 @@
 mod pipe_1d;
 
 pub use pipe_1d::{Pipe1d, PipeSimulation};
+
+mod reflection_1d;
+
+pub use reflection_1d::{PipeEnd, PulseReflection1d, ReflectionOutcome};
+
+mod standing_wave_1d;
+
+pub use standing_wave_1d::{StandingWave1d, StandingWaveOutcome};
