@@ -13,3 +13,7 @@ pub use reflection_1d::{PipeEnd, PulseReflection1d, ReflectionOutcome};
 mod standing_wave_1d;
 
 pub use standing_wave_1d::{StandingWave1d, StandingWaveOutcome};
+
+mod interference_1d;
+
+pub use interference_1d::{Interference1d, InterferenceOutcome};
