@@ -18,6 +18,13 @@
 //! ([`PipeSolution`]) and error norms ([`ErrorNorms`]). Everything is generic over the
 //! scalar `T: `[`Real`] (`f32`, `f64`) and the dimension `const D: usize`.
 //!
+//! Boundaries wrap the equations: [`MirrorWalls`] (rigid or soft plane [`Wall`]s by
+//! mirror images, no ghost particles) and [`Sponge`] (absorbing [`SpongeLayer`]s).
+//! [`Probes`] sample the pressure at arbitrary points; [`GaussianPulse`] and
+//! [`SplitSource`] set up pulses and several driven regions; the 1D validation scenes
+//! ([`scene::PulseReflection1d`], [`scene::StandingWave1d`], [`scene::Interference1d`])
+//! are described in `docs/scenes.md`.
+//!
 //! ## The paper's base case
 //!
 //! ```

@@ -322,3 +322,15 @@ fn bad_boundaries_are_errors() {
     };
     assert!(coarse.run::<f64>().is_err());
 }
+
+/// The closed pipe in f32 rings at the same frequency, to the scalar's precision.
+#[test]
+fn closed_pipe_in_f32() {
+    let outcome = StandingWave1d::default().run::<f32>().unwrap();
+    assert!(
+        (outcome.f_measured / outcome.f_scheme - 1.0).abs() < 1e-4,
+        "{} vs {}",
+        outcome.f_measured,
+        outcome.f_scheme
+    );
+}
