@@ -20,7 +20,7 @@ mod common;
 
 use clap::{Parser, ValueEnum};
 use common::plot::{Mark, Plot, Series};
-use sph_acoustics::scene::{PipeEnd, PulseReflection1d};
+use sph_acoustics::scene::{PipeEnd, PulseReflection1d, SpongeTone1d};
 use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -112,13 +112,48 @@ fn sweep(base: &PulseReflection1d, args: &Args) -> Result<(), Box<dyn Error>> {
             }
         }
         series.push(Series::new(
-            format!("round trip {round_trip:.0e}"),
+            format!("pulse, round trip {round_trip:.0e}"),
             points,
             Mark::LinePoints,
         ));
     }
+    // A carrier wave, where "wavelength" has its plain meaning.
+    let mut tone_rows = Vec::new();
+    for ppw in [50.0, 100.0] {
+        let mut points = Vec::new();
+        for wavelengths in [0.25, 0.5, 1.0, 2.0, 3.0] {
+            let case = SpongeTone1d {
+                dx: 0.25 / ppw,
+                sponge_wavelengths: wavelengths,
+                round_trip: 1e-4,
+                ..SpongeTone1d::default()
+            };
+            match case.run::<f64>() {
+                Ok(r) => {
+                    println!(
+                        "tone, {ppw} particles per wavelength, sponge {wavelengths} lambda, round trip 1e-4: reflected {r:.3e}"
+                    );
+                    tone_rows.push(vec![ppw, wavelengths, r]);
+                    points.push((wavelengths, r.log10()));
+                }
+                Err(e) => println!(
+                    "tone, {ppw} particles per wavelength, sponge {wavelengths} lambda: skipped ({e})"
+                ),
+            }
+        }
+        series.push(Series::new(
+            format!("tone, {ppw} particles per wavelength, round trip 1e-4"),
+            points,
+            Mark::Dashed,
+        ));
+    }
     if !args.no_output {
         let dir = common::out_dir(&args.out)?;
+        common::write_csv(
+            &dir.join("sponge_tone_sweep.csv"),
+            &["particles_per_wavelength", "thickness_lambda", "reflected"],
+            tone_rows,
+        )?;
         let csv = dir.join("sponge_sweep.csv");
         common::write_csv(
             &csv,
@@ -133,7 +168,7 @@ fn sweep(base: &PulseReflection1d, args: &Args) -> Result<(), Box<dyn Error>> {
         )?;
         let mut plot = Plot::new(
             format!(
-                "Sponge reflection, Gaussian pulse sigma = {} m (lambda = 2 pi sigma), dx = {} m",
+                "Sponge reflection: pulse sigma = {} m (lambda = 2 pi sigma, dx = {} m) and tone",
                 base.sigma, base.dx
             ),
             "layer thickness / lambda",

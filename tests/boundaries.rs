@@ -2,7 +2,7 @@
 //! analytic reflection coefficients, the closed-pipe frequency, the sponge's reflection,
 //! and zero cost when absent.
 
-use sph_acoustics::scene::{PipeEnd, PulseReflection1d, StandingWave1d};
+use sph_acoustics::scene::{PipeEnd, PulseReflection1d, SpongeTone1d, StandingWave1d};
 use sph_acoustics::*;
 
 fn all_pairs<const D: usize>(x: &[[f64; D]], radius: f64) -> NeighborList {
@@ -333,4 +333,15 @@ fn closed_pipe_in_f32() {
         outcome.f_measured,
         outcome.f_scheme
     );
+}
+
+/// A tone (100 particles per wavelength) into a sponge two wavelengths thick, designed
+/// for a 1e-4 round trip: the reflected amplitude, measured against a free reference
+/// run, is below 1% of the incident one (measured 9.7e-5; a quarter-wavelength layer
+/// reflects 5e-3, half a wavelength 6.8e-4).
+#[test]
+fn tone_sponge_of_two_wavelengths_reflects_less_than_one_percent() {
+    let reflected = SpongeTone1d::default().run::<f64>().unwrap();
+    assert!(reflected < 1e-2, "{reflected}");
+    assert!(reflected < 3e-4, "{reflected}");
 }

@@ -17,18 +17,18 @@ use crate::split_source::SplitSource;
 /// after; `u = p / (rho0 c0)` along the direction. An exact travelling solution, without
 /// the kink of a wave started abruptly.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct RampedWave<T> {
-    amplitude: T,
-    omega: T,
-    c0: T,
-    rho0: T,
-    ramp: T,
-    origin: T,
-    direction: T,
+pub(crate) struct RampedWave<T> {
+    pub(crate) amplitude: T,
+    pub(crate) omega: T,
+    pub(crate) c0: T,
+    pub(crate) rho0: T,
+    pub(crate) ramp: T,
+    pub(crate) origin: T,
+    pub(crate) direction: T,
 }
 
 impl<T: Real> RampedWave<T> {
-    fn pressure(&self, x: T, t: T) -> T {
+    pub(crate) fn pressure(&self, x: T, t: T) -> T {
         let tau = t - (x - self.origin) * self.direction / self.c0;
         if tau <= T::zero() {
             return T::zero();

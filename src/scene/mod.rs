@@ -17,3 +17,7 @@ pub use standing_wave_1d::{StandingWave1d, StandingWaveOutcome};
 mod interference_1d;
 
 pub use interference_1d::{Interference1d, InterferenceOutcome};
+
+mod sponge_tone_1d;
+
+pub use sponge_tone_1d::SpongeTone1d;
