@@ -18,6 +18,13 @@
 //! ([`PipeSolution`]) and error norms ([`ErrorNorms`]). Everything is generic over the
 //! scalar `T: `[`Real`] (`f32`, `f64`) and the dimension `const D: usize`.
 //!
+//! Boundaries wrap the equations: [`MirrorWalls`] (rigid or soft plane [`Wall`]s by
+//! mirror images, no ghost particles) and [`Sponge`] (absorbing [`SpongeLayer`]s).
+//! [`Probes`] sample the pressure at arbitrary points; [`GaussianPulse`] and
+//! [`SplitSource`] set up pulses and several driven regions; the 1D validation scenes
+//! ([`scene::PulseReflection1d`], [`scene::StandingWave1d`], [`scene::Interference1d`])
+//! are described in `docs/scenes.md`.
+//!
 //! ## The paper's base case
 //!
 //! ```
@@ -40,6 +47,7 @@
 #![warn(clippy::all)]
 
 pub mod analytic;
+pub mod boundary;
 pub mod equations;
 pub mod error;
 pub mod integrator;
@@ -47,23 +55,33 @@ pub mod kernel;
 pub mod metrics;
 pub mod neighbor;
 pub mod particles;
+pub mod probe;
+pub mod pulse;
 pub mod scalar;
 pub mod scene;
 pub mod simulation;
 pub mod source;
+pub mod split_source;
 
 pub use analytic::PipeSolution;
-pub use equations::{AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation};
+pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
+pub use equations::{
+    AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation, PairState,
+    PairwiseEquations,
+};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
 pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
 pub use particles::{FieldsMut, Particles, Role};
+pub use probe::Probes;
+pub use pulse::GaussianPulse;
 pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
+pub use split_source::SplitSource;
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

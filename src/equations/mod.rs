@@ -11,9 +11,11 @@
 
 mod corrected_acoustics;
 mod linear_acoustics;
+mod pairwise;
 
 pub use corrected_acoustics::CorrectedAcoustics;
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
+pub use pairwise::{PairState, PairwiseEquations};
 
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;
