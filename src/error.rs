@@ -80,6 +80,27 @@ pub enum Error {
         /// The bound that was exceeded.
         bound: f64,
     },
+
+    /// Two particles (nearly) coincide: closer than
+    /// [`OVERLAP_FRACTION`](crate::stability::OVERLAP_FRACTION) times `h`.
+    #[error("particles {i} and {j} overlap: {distance} m apart")]
+    OverlappingParticles {
+        /// The first particle.
+        i: usize,
+        /// The second particle.
+        j: usize,
+        /// Their distance (m).
+        distance: f64,
+    },
+}
+
+impl Error {
+    /// Whether this error reports a run that went wrong numerically
+    /// ([`NonFinite`](Error::NonFinite) or [`Unbounded`](Error::Unbounded)) rather than
+    /// invalid input.
+    pub fn is_blow_up(&self) -> bool {
+        matches!(self, Error::NonFinite { .. } | Error::Unbounded { .. })
+    }
 }
 
 /// `Result` with the crate's [`Error`].

@@ -21,6 +21,8 @@ use crate::neighbor::{AllPairs, NeighborList, NeighborSearch};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
+use crate::stability::guard::{check_overlaps, choose_dt, GrowthGuard, Safety};
+use crate::stability::{StabilityCheck, StabilityLimit};
 
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -169,6 +171,8 @@ pub struct Simulation<
     dt: T,
     steps: u64,
     check_interval: u64,
+    limit: Option<StabilityLimit>,
+    growth: GrowthGuard,
 }
 
 /// Assembles a [`Simulation`]: particles, equations, source, `h` and `dt` are required;
@@ -210,6 +214,7 @@ pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S> {
     t0: T,
     skin: Option<T>,
     check_interval: u64,
+    safety: Safety,
 }
 
 impl<T: Real, const D: usize, E, S>
@@ -229,6 +234,7 @@ impl<T: Real, const D: usize, E, S>
             t0: T::zero(),
             skin: None,
             check_interval: 16,
+            safety: Safety::default(),
         }
     }
 }
@@ -248,6 +254,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            safety: self.safety,
         }
     }
 
@@ -268,6 +275,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            safety: self.safety,
         }
     }
 
@@ -288,6 +296,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            safety: self.safety,
         }
     }
 
@@ -311,8 +320,40 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
         self
     }
 
+    /// How the time step is checked against the stability limit (default
+    /// [`StabilityCheck::Default`]: a growth factor 2 over 1000 steps of the fastest
+    /// mode); [`StabilityCheck::Off`] skips the check.
+    pub fn stability_check(mut self, check: StabilityCheck) -> Self {
+        self.safety.check = check;
+        self
+    }
+
+    /// Uses `fraction` times the stability limit as the time step, instead of the `dt`
+    /// given to [`new`](SimulationBuilder::new) (which must still be positive). Fails at
+    /// [`build`](Self::build) for an integrator without a known amplification factor.
+    pub fn dt_fraction(mut self, fraction: f64) -> Self {
+        self.safety.dt_fraction = Some(fraction);
+        self
+    }
+
+    /// Stops a run with [`Error::Unbounded`] when a fluid `|drho|` or `|u|` exceeds
+    /// `factor` times the largest driven or initial value (default
+    /// [`DEFAULT_GROWTH_FACTOR`](crate::stability::DEFAULT_GROWTH_FACTOR) = 100; `None`
+    /// disables the check, for example for a resonance that grows physically).
+    pub fn growth_bound(mut self, factor: Option<f64>) -> Self {
+        self.safety.growth_factor = factor;
+        self
+    }
+
     /// Validates the parts and builds the simulation (the first neighbour search runs
     /// here).
+    ///
+    /// Besides the parameters, it fails with [`Error::OverlappingParticles`] for two
+    /// particles closer than `1e-6 h`, and with [`Error::TimeStepAboveLimit`] when `dt`
+    /// is above the limit for the scene's fastest mode
+    /// ([`operator_max_frequency`](crate::stability::operator_max_frequency)) and the
+    /// integrator's [`amplification`](Integrator::amplification) (skipped for an
+    /// integrator that returns `None`, and with [`StabilityCheck::Off`]).
     pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S>>
     where
         K: Kernel<T, D>,
@@ -357,14 +398,19 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             source: self.source,
         };
         system.rebuild_neighbors();
+        check_overlaps(&system.particles, &system.neighbors, system.h)?;
+        let (dt, limit) = choose_dt(&mut system, &self.integrator, self.dt, &self.safety)?;
+        let growth = GrowthGuard::new(self.safety.growth_factor, &system.particles);
         system.drive(self.t0);
         Ok(Simulation {
             system,
             integrator: self.integrator,
             t: self.t0,
-            dt: self.dt,
+            dt,
             steps: 0,
             check_interval: self.check_interval,
+            limit,
+            growth,
         })
     }
 }
@@ -386,7 +432,8 @@ where
     /// Advances to `t_end` (s) in whole steps of at most `dt`, calling `observer` after
     /// every step; the observer stops the run early by returning `ControlFlow::Break`.
     ///
-    /// Fails with [`Error::NonFinite`] if a field becomes NaN or infinite (checked every
+    /// Fails with [`Error::NonFinite`] if a field becomes NaN or infinite, and with
+    /// [`Error::Unbounded`] if it grows past the growth bound (both checked every
     /// `check_interval` steps and at the last step), naming the step, time and particle.
     pub fn run_with<F>(&mut self, t_end: T, mut observer: F) -> Result<RunStats>
     where
@@ -425,6 +472,8 @@ where
             self.t = if k + 1 == n { t_end } else { t + dt };
             if (k + 1) % self.check_interval == 0 || k + 1 == n {
                 self.check_finite()?;
+                let (step, time) = (self.steps, self.t.as_f64());
+                self.growth.check(&self.system.particles, step, time)?;
             }
             let view = StepView {
                 step: stats.steps,
@@ -464,6 +513,15 @@ where
         Ok(())
     }
 
+    /// Estimates the angular frequency (rad/s) of the fastest mode of the scene now, with
+    /// `iterations` Lanczos steps
+    /// ([`operator_max_frequency`](crate::stability::operator_max_frequency); the builder
+    /// uses [`BUILD_ITERATIONS`](crate::stability::BUILD_ITERATIONS)). Fields are left
+    /// unchanged.
+    pub fn estimate_max_frequency(&mut self, iterations: usize) -> f64 {
+        crate::stability::operator_max_frequency(&mut self.system, iterations)
+    }
+
     /// Acoustic pressure of particle `i` (Pa).
     pub fn pressure(&self, i: usize) -> T {
         self.system
@@ -500,6 +558,17 @@ impl<T: Real, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S> {
     /// Smoothing length (m).
     pub fn h(&self) -> T {
         self.system.h
+    }
+
+    /// The stability limit the simulation was built with (`None` for an integrator
+    /// without a known amplification factor, or when the check was off).
+    pub fn stability_limit(&self) -> Option<StabilityLimit> {
+        self.limit
+    }
+
+    /// Angular frequency (rad/s) of the scene's fastest mode, when it was computed.
+    pub fn max_frequency(&self) -> Option<f64> {
+        self.limit.map(|l| l.omega_max)
     }
 
     /// Steps taken since the simulation was built.

@@ -78,6 +78,12 @@ impl<T: Real, const D: usize> Integrator<T, D> for LeapFrog<T, D> {
     fn reset(&mut self) {
         self.acceleration_valid = false;
     }
+
+    /// Neutral (`|G| = 1`) for `omega dt <= 2`, unstable beyond:
+    /// [`leap_frog_amplification`](crate::stability::leap_frog_amplification).
+    fn amplification(&self, omega_dt: f64) -> Option<f64> {
+        Some(crate::stability::leap_frog_amplification(omega_dt))
+    }
 }
 
 /// `u += dt * du_dt` on fluid particles.

@@ -91,6 +91,19 @@ pub trait Integrator<T: Real, const D: usize> {
     /// Forgets rates cached from the previous step (call after the state was changed
     /// from outside the integrator).
     fn reset(&mut self);
+
+    /// The amplification factor `|G(theta)|` of one step on an undamped oscillator of
+    /// angular frequency `omega`, as a function of `theta = omega dt` (the largest
+    /// modulus of the step matrix's eigenvalues, including any rates the integrator
+    /// carries from step to step); `None` if unknown (the default).
+    ///
+    /// The builder uses it with the scene's fastest mode to refuse a time step above the
+    /// limit (see [`stability`](crate::stability)); an integrator returning `None` is
+    /// built without that check. It must not decrease with `theta`.
+    fn amplification(&self, omega_dt: f64) -> Option<f64> {
+        let _ = omega_dt;
+        None
+    }
 }
 
 /// Resizes a scratch buffer to `n` entries (allocates only when `n` grows).

@@ -15,7 +15,7 @@ use crate::scalar::Real;
 /// initial state. Second order and one rate evaluation per step, like [`LeapFrog`](super::LeapFrog),
 /// but not symplectic: on an undamped wave it amplifies slightly every step, which is
 /// harmless at the paper's Courant number 0.05 and visible near 0.5 (see
-/// `docs/theory.md`).
+/// `docs/theory.md` and `docs/stability.md`).
 #[derive(Debug, Clone, Default)]
 pub struct PredictorCorrector<T, const D: usize> {
     du_dt: Vec<[T; D]>,
@@ -99,5 +99,13 @@ impl<T: Real, const D: usize> Integrator<T, D> for PredictorCorrector<T, D> {
 
     fn reset(&mut self) {
         self.rates_valid = false;
+    }
+
+    /// Above one for every `omega dt > 0` (`1 + (omega dt)^4 / 4` for small steps):
+    /// [`predictor_corrector_amplification`](crate::stability::predictor_corrector_amplification).
+    fn amplification(&self, omega_dt: f64) -> Option<f64> {
+        Some(crate::stability::predictor_corrector_amplification(
+            omega_dt,
+        ))
     }
 }

@@ -11,6 +11,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{Simulation, SimulationBuilder};
 use crate::source::PlaneWave;
+use crate::stability::{GrowthBudget, Resolution, StabilityCheck, Warning};
 
 /// The pipe with the default parts (cubic spline, all-pair search, leap-frog).
 pub type PipeSimulation<T, K = CubicSpline, N = AllPairs, I = LeapFrog<T, 1>> =
@@ -110,7 +111,68 @@ impl Pipe1d {
     }
 
     /// Checks every parameter; called by [`build`](Self::build).
+    ///
+    /// Besides ranges and finiteness it refuses finite but absurd inputs with
+    /// [`Error::InvalidParameter`]: `h_ratio < 0.5` (`h < dx/2`: the support `2h` holds no
+    /// neighbour, nothing propagates), `dx` larger than the propagation region, and an
+    /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero). Large
+    /// but possible amplitudes are a [`Warning`] ([`warnings`](Self::warnings)).
     pub fn validate(&self) -> Result<()> {
+        self.validate_core()?;
+        if self.h_ratio < 0.5 {
+            return Err(Error::InvalidParameter {
+                name: "h_ratio",
+                value: self.h_ratio,
+                reason: "h < dx/2: the kernel support holds no neighbour",
+            });
+        }
+        if self.dx > self.x_max - self.x_source_end {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "larger than the propagation region [x_source_end, x_max]",
+            });
+        }
+        if self.amplitude.abs() >= self.rho0 * self.c0 * self.c0 {
+            return Err(Error::InvalidParameter {
+                name: "amplitude",
+                value: self.amplitude,
+                reason: "|pA| >= rho0 c0^2: the density rho0 + drho would reach zero",
+            });
+        }
+        Ok(())
+    }
+
+    /// Points per wavelength, neighbours per support, `h/dx` and the acoustic Mach number
+    /// `pA / (rho0 c0^2)` of this pipe.
+    pub fn resolution(&self) -> Resolution {
+        let h = self.h();
+        let support = 2.0 * h;
+        let neighbours =
+            2 * ((support / self.dx * (1.0 - 1e-12)).ceil() as usize).saturating_sub(1);
+        Resolution {
+            points_per_wavelength: 2.0 * core::f64::consts::PI * self.c0
+                / (self.omega.abs() * self.dx),
+            neighbours_per_support: neighbours,
+            h_over_dx: self.h_ratio,
+            mach: self.amplitude.abs() / (self.rho0 * self.c0 * self.c0),
+        }
+    }
+
+    /// What makes this pipe's answer unreliable (under-resolution, too few neighbours,
+    /// amplitude past the linear regime), as values; empty for Table 1.
+    pub fn warnings(&self) -> Vec<Warning> {
+        self.resolution().warnings(1)
+    }
+
+    /// Steps of a run to `t_end` at this pipe's `dt`.
+    pub fn steps(&self) -> f64 {
+        (self.t_end / self.dt()).ceil().max(1.0)
+    }
+
+    /// The checks of [`validate`](Self::validate) that existed before the stability
+    /// checks.
+    fn validate_core(&self) -> Result<()> {
         positive("dx", self.dx)?;
         positive("h_ratio", self.h_ratio)?;
         positive("courant", self.courant)?;
@@ -183,6 +245,10 @@ impl Pipe1d {
     }
 
     /// The pipe with the given kernel, search and integrator.
+    ///
+    /// The time step is checked against the stability limit with a growth budget of a
+    /// factor 2 over the run's [`steps`](Self::steps) (see
+    /// [`stability`](crate::stability)): [`Error::TimeStepAboveLimit`] above it.
     pub fn build_with<T, K, N, I>(
         &self,
         kernel: K,
@@ -215,6 +281,9 @@ impl Pipe1d {
         .kernel(kernel)
         .search(search)
         .integrator(integrator)
+        .stability_check(StabilityCheck::Budget(GrowthBudget::over_steps(
+            self.steps(),
+        )))
         .build()
     }
 

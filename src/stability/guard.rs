@@ -1,0 +1,208 @@
+//! The checks the builder and the driver run: overlapping particles, the time step
+//! against the limit, and unbounded growth during a run.
+
+use crate::error::{Error, Result};
+use crate::integrator::{AcousticSystem, Integrator};
+use crate::neighbor::NeighborList;
+use crate::particles::{Particles, Role};
+use crate::scalar::{norm_squared, sub, Real};
+
+use super::lattice::integrator_omega_dt;
+use super::{
+    operator_max_frequency, StabilityCheck, StabilityLimit, BUILD_ITERATIONS, LIMIT_MARGIN,
+};
+
+/// Default growth factor of [`GrowthGuard`]: a run stops with [`Error::Unbounded`] when a
+/// fluid particle's `|drho|` or `|u|` exceeds 100 times the largest value seen on the
+/// driven particles and in the initial state.
+pub const DEFAULT_GROWTH_FACTOR: f64 = 100.0;
+
+/// Two particles closer than this fraction of `h` are overlapping.
+pub const OVERLAP_FRACTION: f64 = 1e-6;
+
+/// The builder's safety settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Safety {
+    pub(crate) check: StabilityCheck,
+    pub(crate) dt_fraction: Option<f64>,
+    pub(crate) growth_factor: Option<f64>,
+}
+
+impl Default for Safety {
+    fn default() -> Self {
+        Self {
+            check: StabilityCheck::Default,
+            dt_fraction: None,
+            growth_factor: Some(DEFAULT_GROWTH_FACTOR),
+        }
+    }
+}
+
+/// Fails with [`Error::OverlappingParticles`] if two particles are closer than
+/// `OVERLAP_FRACTION * h` (among the pairs of `neighbors`).
+pub(crate) fn check_overlaps<T: Real, const D: usize>(
+    particles: &Particles<T, D>,
+    neighbors: &NeighborList,
+    h: T,
+) -> Result<()> {
+    let x = particles.x();
+    let limit = (h * T::of(OVERLAP_FRACTION)).as_f64();
+    for i in 0..neighbors.len() {
+        for &j in neighbors.neighbors(i) {
+            let j = j as usize;
+            if j <= i {
+                continue;
+            }
+            let r = norm_squared(&sub(&x[i], &x[j])).sqrt().as_f64();
+            if r < limit {
+                return Err(Error::OverlappingParticles { i, j, distance: r });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The time step to use and the limit found, or [`Error::TimeStepAboveLimit`].
+pub(crate) fn choose_dt<T, const D: usize, S, I>(
+    system: &mut S,
+    integrator: &I,
+    dt: T,
+    safety: &Safety,
+) -> Result<(T, Option<StabilityLimit>)>
+where
+    T: Real,
+    S: AcousticSystem<T, D>,
+    I: Integrator<T, D>,
+{
+    if let Some(fraction) = safety.dt_fraction {
+        if !(fraction.is_finite() && fraction > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "dt_fraction",
+                value: fraction,
+                reason: "must be finite and > 0",
+            });
+        }
+    }
+    let budget = match (safety.check.budget(), safety.dt_fraction) {
+        (Some(b), _) => b,
+        (None, Some(_)) => super::GrowthBudget::default(),
+        (None, None) => return Ok((dt, None)),
+    };
+    budget.validate()?;
+    if integrator.amplification(0.0).is_none() {
+        if safety.dt_fraction.is_some() {
+            // Surfaces the "integrator has no known amplification factor" error.
+            integrator_omega_dt(integrator, budget)?;
+        }
+        return Ok((dt, None));
+    }
+    let omega_max = operator_max_frequency(system, BUILD_ITERATIONS);
+    let omega_dt_max = integrator_omega_dt(integrator, budget)?;
+    let dt_max = if omega_max > 0.0 {
+        (1.0 - LIMIT_MARGIN) * omega_dt_max / omega_max
+    } else {
+        f64::INFINITY
+    };
+    let limit = StabilityLimit {
+        omega_max,
+        omega_dt_max,
+        dt_max,
+        budget,
+    };
+    let dt = match safety.dt_fraction {
+        Some(fraction) if dt_max.is_finite() => T::of(fraction * dt_max),
+        Some(_) => {
+            return Err(Error::InvalidParameter {
+                name: "dt_fraction",
+                value: f64::INFINITY,
+                reason: "the scene has no fastest mode (no interacting fluid particles)",
+            })
+        }
+        None => dt,
+    };
+    if safety.check.budget().is_some() && dt.as_f64() > dt_max {
+        return Err(Error::TimeStepAboveLimit {
+            dt: dt.as_f64(),
+            limit: dt_max,
+        });
+    }
+    Ok((dt, Some(limit)))
+}
+
+/// Detects unbounded growth: the largest `|drho|` and `|u|` of the fluid particles against
+/// `factor` times the largest values seen on driven particles and in the initial state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GrowthGuard {
+    factor: Option<f64>,
+    reference_drho: f64,
+    reference_u: f64,
+}
+
+impl GrowthGuard {
+    /// A guard whose reference is the largest initial value over all particles.
+    pub(crate) fn new<T: Real, const D: usize>(
+        factor: Option<f64>,
+        particles: &Particles<T, D>,
+    ) -> Self {
+        let mut guard = Self {
+            factor,
+            reference_drho: 0.0,
+            reference_u: 0.0,
+        };
+        for i in 0..particles.len() {
+            guard.reference_drho = guard.reference_drho.max(particles.drho()[i].abs().as_f64());
+            guard.reference_u = guard
+                .reference_u
+                .max(norm_squared(&particles.u()[i]).sqrt().as_f64());
+        }
+        guard
+    }
+
+    /// Updates the reference from the driven particles, then checks the fluid ones.
+    /// A reference of zero (nothing has moved yet) checks nothing.
+    pub(crate) fn check<T: Real, const D: usize>(
+        &mut self,
+        particles: &Particles<T, D>,
+        step: u64,
+        time: f64,
+    ) -> Result<()> {
+        let Some(factor) = self.factor else {
+            return Ok(());
+        };
+        let (drho, u, role) = (particles.drho(), particles.u(), particles.role());
+        let mut max_drho = (0.0_f64, 0usize);
+        let mut max_u = (0.0_f64, 0usize);
+        for i in 0..particles.len() {
+            let d = drho[i].abs().as_f64();
+            let v = norm_squared(&u[i]).sqrt().as_f64();
+            if role[i] == Role::Fluid {
+                if d > max_drho.0 {
+                    max_drho = (d, i);
+                }
+                if v > max_u.0 {
+                    max_u = (v, i);
+                }
+            } else {
+                self.reference_drho = self.reference_drho.max(d);
+                self.reference_u = self.reference_u.max(v);
+            }
+        }
+        for (field, (value, particle), reference) in [
+            ("drho", max_drho, self.reference_drho),
+            ("u", max_u, self.reference_u),
+        ] {
+            let bound = factor * reference;
+            if reference > 0.0 && value > bound {
+                return Err(Error::Unbounded {
+                    field,
+                    particle,
+                    step,
+                    time,
+                    value,
+                    bound,
+                });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,207 @@
+//! The fastest mode of an actual particle set, from its own rates.
+//!
+//! The lattice analysis ([`lattice`](super::lattice)) assumes an infinite uniform lattice.
+//! A scene has boundaries (a free end, a driven region), non-uniform masses or spacings,
+//! other kernels and equations. [`operator_max_frequency`] estimates the fastest mode of
+//! the scene itself: it linearises the rates about the rest state with the driven
+//! particles held at zero and runs Lanczos on the second-order operator
+//! `B: drho -> d^2 drho / dt^2`, evaluated with one velocity-rate and one density-rate
+//! call per iteration.
+//!
+//! For the shipped equations the semi-discrete system conserves the energy
+//! `E = sum_i m_i (|u_i|^2 / 2 + c0^2 drho_i^2 / (2 rho0^2))` (the pair terms cancel in
+//! `dE/dt`; held driven neighbours add nothing), so the first-order operator is
+//! skew-adjoint in the energy inner product and `-B` is symmetric positive semidefinite
+//! in `<a, b> = sum_i m_i a_i b_i`: its eigenvalues are `omega^2 >= 0`. The largest Ritz
+//! value of Lanczos never exceeds the largest eigenvalue and converges to it from below.
+
+use crate::integrator::AcousticSystem;
+use crate::particles::Role;
+use crate::scalar::Real;
+
+/// Amplitude (kg/m^D) of the density perturbation used to probe the rates: small enough
+/// that the `rho0 + drho` factors of [`Linearisation::Paper`](crate::Linearisation::Paper)
+/// are `rho0` to 1e-9 relative for `rho0 >= 1` kg/m^D.
+const PROBE: f64 = 1e-9;
+
+/// Estimates the angular frequency (rad/s) of the fastest mode of `system`, linearised
+/// about rest with its driven particles held at rest, with `iterations` Lanczos steps
+/// (capped at the number of fluid particles). The particles' fields are restored
+/// afterwards; positions are not touched and [`AcousticSystem::drive`] is not called.
+///
+/// The estimate is a lower bound that converges from below. On the pipe at `dx = 0.1`,
+/// `h/dx = 3.25` (700 fluid particles) it is 1.2e-4 below its converged value after 40
+/// iterations, 3.6e-5 after 60 and 1e-6 after 100; the converged value is 7.6e-5 below
+/// the infinite-lattice one ([`lattice_spectrum`](super::lattice_spectrum)), and 3e-3 below
+/// it for a pipe of 100 particles: the free end and the driven region add no faster
+/// mode, and the lattice value is an upper bound.
+///
+/// ```
+/// use sph_acoustics::{Pipe1d, stability::lattice_spectrum, CubicSpline};
+/// let pipe = Pipe1d { dx: 0.1, ..Pipe1d::table1() };
+/// let mut sim = pipe.build::<f64>().unwrap();
+/// let omega = sim.estimate_max_frequency(100);
+/// let lattice = pipe.c0 * lattice_spectrum::<f64, 1, _>(&CubicSpline, pipe.h(), pipe.dx).unwrap().lambda_max;
+/// assert!(omega < lattice && omega > (1.0 - 1e-4) * lattice);
+/// ```
+pub fn operator_max_frequency<T, const D: usize, S>(system: &mut S, iterations: usize) -> f64
+where
+    T: Real,
+    S: AcousticSystem<T, D>,
+{
+    let n = system.particles().len();
+    let fluid: Vec<usize> = (0..n)
+        .filter(|&i| system.particles().role()[i] == Role::Fluid)
+        .collect();
+    if fluid.is_empty() || iterations == 0 {
+        return 0.0;
+    }
+    let mass: Vec<f64> = fluid
+        .iter()
+        .map(|&i| system.particles().mass()[i].as_f64())
+        .collect();
+    let saved_drho = system.particles().drho().to_vec();
+    let saved_u = system.particles().u().to_vec();
+    let mut rate_u = vec![[T::zero(); D]; n];
+    let mut rate_drho = vec![T::zero(); n];
+
+    // w = -B v on the fluid particles.
+    let mut apply = |v: &[f64], w: &mut [f64], system: &mut S| {
+        let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if scale == 0.0 {
+            w.iter_mut().for_each(|x| *x = 0.0);
+            return;
+        }
+        let factor = PROBE / scale;
+        {
+            let fields = system.particles_mut().fields_mut();
+            fields.drho.iter_mut().for_each(|d| *d = T::zero());
+            fields.u.iter_mut().for_each(|u| *u = [T::zero(); D]);
+            for (k, &i) in fluid.iter().enumerate() {
+                fields.drho[i] = T::of(v[k] * factor);
+            }
+        }
+        system.velocity_rate(&mut rate_u);
+        {
+            let fields = system.particles_mut().fields_mut();
+            fields.drho.iter_mut().for_each(|d| *d = T::zero());
+            for &i in &fluid {
+                fields.u[i] = rate_u[i];
+            }
+        }
+        system.density_rate(&mut rate_drho);
+        for (k, &i) in fluid.iter().enumerate() {
+            w[k] = -rate_drho[i].as_f64() / factor;
+        }
+    };
+    let dot = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&mass)
+            .map(|((x, y), m)| m * x * y)
+            .sum()
+    };
+
+    let m = fluid.len();
+    let steps = iterations.min(m);
+    // Deterministic pseudo-random start (a 64-bit LCG), so that builds are reproducible.
+    let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut q: Vec<f64> = (0..m)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        })
+        .collect();
+    let norm = dot(&q, &q).sqrt();
+    q.iter_mut().for_each(|x| *x /= norm);
+    let mut q_prev = vec![0.0; m];
+    let mut w = vec![0.0; m];
+    let mut alpha = Vec::with_capacity(steps);
+    let mut beta: Vec<f64> = Vec::with_capacity(steps);
+    for j in 0..steps {
+        apply(&q, &mut w, system);
+        let a = dot(&w, &q);
+        let b_prev = if j > 0 { beta[j - 1] } else { 0.0 };
+        for k in 0..m {
+            w[k] -= a * q[k] + b_prev * q_prev[k];
+        }
+        alpha.push(a);
+        let b = dot(&w, &w).sqrt();
+        if b.is_nan() || b <= 1e-13 * a.abs() || j + 1 == steps {
+            break;
+        }
+        beta.push(b);
+        core::mem::swap(&mut q_prev, &mut q);
+        for k in 0..m {
+            q[k] = w[k] / b;
+        }
+    }
+    {
+        let fields = system.particles_mut().fields_mut();
+        fields.drho.copy_from_slice(&saved_drho);
+        fields.u.copy_from_slice(&saved_u);
+    }
+    largest_eigenvalue(&alpha, &beta).max(0.0).sqrt()
+}
+
+/// Largest eigenvalue of the symmetric tridiagonal matrix with diagonal `alpha` and
+/// off-diagonal `beta` (`beta.len() >= alpha.len() - 1`), by Sturm-sequence bisection.
+fn largest_eigenvalue(alpha: &[f64], beta: &[f64]) -> f64 {
+    let n = alpha.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let off = |i: usize| if i < beta.len() { beta[i].abs() } else { 0.0 };
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for (i, a) in alpha.iter().enumerate() {
+        let radius = off(i) + if i > 0 { off(i - 1) } else { 0.0 };
+        lo = lo.min(a - radius);
+        hi = hi.max(a + radius);
+    }
+    // Number of eigenvalues below x.
+    let below = |x: f64| {
+        let mut count = 0;
+        let mut d = 1.0;
+        for (i, a) in alpha.iter().enumerate() {
+            let b2 = if i > 0 { off(i - 1).powi(2) } else { 0.0 };
+            d = a - x - if i > 0 { b2 / d } else { 0.0 };
+            if d == 0.0 {
+                d = -1e-300;
+            }
+            if d < 0.0 {
+                count += 1;
+            }
+        }
+        count
+    };
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if below(mid) == n {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::largest_eigenvalue;
+
+    #[test]
+    fn tridiagonal_largest_eigenvalue() {
+        // The 1D Laplacian tridiag(-1, 2, -1) of size n: 2 - 2 cos(n pi / (n + 1)).
+        let n = 50;
+        let alpha = vec![2.0; n];
+        let beta = vec![-1.0; n - 1];
+        let expected = 2.0 - 2.0 * (n as f64 * core::f64::consts::PI / (n as f64 + 1.0)).cos();
+        assert!((largest_eigenvalue(&alpha, &beta) - expected).abs() < 1e-12);
+    }
+}

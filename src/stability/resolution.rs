@@ -1,0 +1,86 @@
+//! Resolution of a scene: points per wavelength, neighbours per support, amplitude.
+//!
+//! The thresholds below come from measurements on the pipe (cubic spline, leap-frog,
+//! `examples/stability.rs`, table in `docs/stability.md`).
+
+/// Points per wavelength below which the pipe's RMS error exceeds 10% of the amplitude
+/// (measured at `h/dx = 3.25`, `C = 0.5`, over 8 wavelengths of travel).
+pub const MIN_POINTS_PER_WAVELENGTH: f64 = 20.0;
+
+/// Neighbours per support below which the cubic-spline scheme is badly inaccurate
+/// (`h/dx < 1.5`: 2 or 4 neighbours in 1D).
+pub const MIN_NEIGHBOURS_1D: usize = 5;
+
+/// `pA / (rho0 c0^2)` (the acoustic Mach number) above which the paper's density
+/// factors make the answer depend visibly on the amplitude (relative change of the
+/// RMS error above 1%).
+pub const MAX_LINEAR_AMPLITUDE: f64 = 1e-3;
+
+/// The resolution of a scene, for a wave of angular frequency `omega`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// Wavelength over spacing, `2 pi c0 / (omega dx)`.
+    pub points_per_wavelength: f64,
+    /// Lattice neighbours strictly inside the kernel support.
+    pub neighbours_per_support: usize,
+    /// `h / dx`.
+    pub h_over_dx: f64,
+    /// Acoustic Mach number `pA / (rho0 c0^2) = |u| / c0 = |drho| / rho0`.
+    pub mach: f64,
+}
+
+/// Something about a scene that makes its answer unreliable without making it invalid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Warning {
+    /// Fewer points per wavelength than [`MIN_POINTS_PER_WAVELENGTH`].
+    UnderResolved {
+        /// Points per wavelength of the scene.
+        points_per_wavelength: f64,
+        /// The threshold.
+        threshold: f64,
+    },
+    /// Fewer neighbours per support than the threshold.
+    FewNeighbours {
+        /// Neighbours of the scene.
+        neighbours: usize,
+        /// The threshold.
+        threshold: usize,
+    },
+    /// The amplitude is past the linear regime ([`MAX_LINEAR_AMPLITUDE`]).
+    LargeAmplitude {
+        /// `pA / (rho0 c0^2)`.
+        mach: f64,
+        /// The threshold.
+        threshold: f64,
+    },
+}
+
+impl Resolution {
+    /// The warnings for this resolution (empty when none applies), for a scene in `D`
+    /// dimensions (the neighbour threshold scales like `MIN_NEIGHBOURS_1D^D`, a guess for
+    /// `D > 1`: only 1D was measured).
+    pub fn warnings(&self, dimension: usize) -> Vec<Warning> {
+        let mut warnings = Vec::new();
+        if self.points_per_wavelength < MIN_POINTS_PER_WAVELENGTH {
+            warnings.push(Warning::UnderResolved {
+                points_per_wavelength: self.points_per_wavelength,
+                threshold: MIN_POINTS_PER_WAVELENGTH,
+            });
+        }
+        let threshold = MIN_NEIGHBOURS_1D.pow(dimension.max(1) as u32);
+        if self.neighbours_per_support < threshold {
+            warnings.push(Warning::FewNeighbours {
+                neighbours: self.neighbours_per_support,
+                threshold,
+            });
+        }
+        if self.mach > MAX_LINEAR_AMPLITUDE {
+            warnings.push(Warning::LargeAmplitude {
+                mach: self.mach,
+                threshold: MAX_LINEAR_AMPLITUDE,
+            });
+        }
+        warnings
+    }
+}
