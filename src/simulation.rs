@@ -21,7 +21,7 @@ use crate::neighbor::{AllPairs, NeighborList, NeighborSearch};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
-use crate::stability::guard::{check_overlaps, choose_dt, GrowthGuard, Safety};
+use crate::stability::guard::{check_pairs, choose_dt, GrowthGuard, Safety};
 use crate::stability::{StabilityCheck, StabilityLimit};
 
 /// What a run did and what it cost.
@@ -349,7 +349,8 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     /// here).
     ///
     /// Besides the parameters, it fails with [`Error::OverlappingParticles`] for two
-    /// particles closer than `1e-6 h`, and with [`Error::TimeStepAboveLimit`] when `dt`
+    /// particles closer than `1e-6 h`, with [`Error::InvalidParameter`] (`h`) when no two
+    /// particles are within the kernel support, and with [`Error::TimeStepAboveLimit`] when `dt`
     /// is above the limit for the scene's fastest mode
     /// ([`operator_max_frequency`](crate::stability::operator_max_frequency)) and the
     /// integrator's [`amplification`](Integrator::amplification) (skipped for an
@@ -398,7 +399,8 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             source: self.source,
         };
         system.rebuild_neighbors();
-        check_overlaps(&system.particles, &system.neighbors, system.h)?;
+        let support = system.kernel.support_radius(system.h);
+        check_pairs(&system.particles, &system.neighbors, system.h, support)?;
         let (dt, limit) = choose_dt(&mut system, &self.integrator, self.dt, &self.safety)?;
         let growth = GrowthGuard::new(self.safety.growth_factor, &system.particles);
         system.drive(self.t0);

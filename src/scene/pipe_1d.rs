@@ -90,6 +90,9 @@ impl Pipe1d {
         }
     }
 
+    /// The most particles [`validate`](Self::validate) accepts (1e8: about 4 GB of fields).
+    pub const MAX_PARTICLES: f64 = 1e8;
+
     /// Smoothing length `h = h_ratio dx` (m).
     pub fn h(&self) -> f64 {
         self.h_ratio * self.dx
@@ -115,7 +118,8 @@ impl Pipe1d {
     /// Besides ranges and finiteness it refuses finite but absurd inputs with
     /// [`Error::InvalidParameter`]: `h_ratio < 0.5` (`h < dx/2`: the support `2h` holds no
     /// neighbour, nothing propagates), `dx` larger than the propagation region, and an
-    /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero). Large
+    /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero), and more
+    /// than [`MAX_PARTICLES`](Self::MAX_PARTICLES) particles. Large
     /// but possible amplitudes are a [`Warning`] ([`warnings`](Self::warnings)).
     pub fn validate(&self) -> Result<()> {
         self.validate_core()?;
@@ -131,6 +135,14 @@ impl Pipe1d {
                 name: "dx",
                 value: self.dx,
                 reason: "larger than the propagation region [x_source_end, x_max]",
+            });
+        }
+        let count = (self.x_max - self.x_min) / self.dx;
+        if count > Self::MAX_PARTICLES {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "more than 1e8 particles in [x_min, x_max]",
             });
         }
         if self.amplitude.abs() >= self.rho0 * self.c0 * self.c0 {
@@ -248,12 +260,32 @@ impl Pipe1d {
     ///
     /// The time step is checked against the stability limit with a growth budget of a
     /// factor 2 over the run's [`steps`](Self::steps) (see
-    /// [`stability`](crate::stability)): [`Error::TimeStepAboveLimit`] above it.
+    /// [`stability`](crate::stability)): [`Error::TimeStepAboveLimit`] above it. Use
+    /// [`build_checked`](Self::build_checked) for another check or none.
     pub fn build_with<T, K, N, I>(
         &self,
         kernel: K,
         search: N,
         integrator: I,
+    ) -> Result<PipeSimulation<T, K, N, I>>
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        I: Integrator<T, 1>,
+    {
+        let check = StabilityCheck::Budget(GrowthBudget::over_steps(self.steps()));
+        self.build_checked(kernel, search, integrator, check)
+    }
+
+    /// The pipe with the given parts and time-step check
+    /// ([`StabilityCheck::Off`] to run past the limit on purpose).
+    pub fn build_checked<T, K, N, I>(
+        &self,
+        kernel: K,
+        search: N,
+        integrator: I,
+        check: StabilityCheck,
     ) -> Result<PipeSimulation<T, K, N, I>>
     where
         T: Real,
@@ -281,9 +313,7 @@ impl Pipe1d {
         .kernel(kernel)
         .search(search)
         .integrator(integrator)
-        .stability_check(StabilityCheck::Budget(GrowthBudget::over_steps(
-            self.steps(),
-        )))
+        .stability_check(check)
         .build()
     }
 

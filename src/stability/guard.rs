@@ -39,14 +39,19 @@ impl Default for Safety {
 }
 
 /// Fails with [`Error::OverlappingParticles`] if two particles are closer than
-/// `OVERLAP_FRACTION * h` (among the pairs of `neighbors`).
-pub(crate) fn check_overlaps<T: Real, const D: usize>(
+/// `OVERLAP_FRACTION * h` (among the pairs of `neighbors`), and with
+/// [`Error::InvalidParameter`] (`h`) if no two particles are within the kernel support
+/// `support` of each other (`h` too small for the spacing: nothing can propagate).
+pub(crate) fn check_pairs<T: Real, const D: usize>(
     particles: &Particles<T, D>,
     neighbors: &NeighborList,
     h: T,
+    support: T,
 ) -> Result<()> {
     let x = particles.x();
     let limit = (h * T::of(OVERLAP_FRACTION)).as_f64();
+    let support = support.as_f64();
+    let mut interacting = false;
     for i in 0..neighbors.len() {
         for &j in neighbors.neighbors(i) {
             let j = j as usize;
@@ -57,7 +62,15 @@ pub(crate) fn check_overlaps<T: Real, const D: usize>(
             if r < limit {
                 return Err(Error::OverlappingParticles { i, j, distance: r });
             }
+            interacting |= r < support;
         }
+    }
+    if !interacting && particles.len() > 1 {
+        return Err(Error::InvalidParameter {
+            name: "h",
+            value: h.as_f64(),
+            reason: "no two particles within the kernel support: h too small for the spacing",
+        });
     }
     Ok(())
 }

@@ -3,17 +3,24 @@
 //! The thresholds below come from measurements on the pipe (cubic spline, leap-frog,
 //! `examples/stability.rs`, table in `docs/stability.md`).
 
-/// Points per wavelength below which the pipe's RMS error exceeds 10% of the amplitude
-/// (measured at `h/dx = 3.25`, `C = 0.5`, over 8 wavelengths of travel).
-pub const MIN_POINTS_PER_WAVELENGTH: f64 = 20.0;
+/// Points per wavelength below which the pipe's RMS error exceeds about 10% of the
+/// amplitude: measured at `dx = 0.04`, `h/dx = 3.25`, `C = 0.5` over 34 m (17 wavelengths
+/// at 100 points per wavelength) of travel, RMS/pA = 0.021, 0.069, 0.12, 0.36, 0.88 at
+/// 200, 120, 100, 70, 50 points per wavelength. The error is a phase error from the
+/// lattice dispersion (the phase speed is 0.53% slow at 100 points per wavelength, from
+/// [`lattice_symbol`](super::lattice_symbol)), so it grows with the distance travelled:
+/// shorter runs tolerate fewer points.
+pub const MIN_POINTS_PER_WAVELENGTH: f64 = 100.0;
 
-/// Neighbours per support below which the cubic-spline scheme is badly inaccurate
-/// (`h/dx < 1.5`: 2 or 4 neighbours in 1D).
+/// Neighbours per support below which the cubic-spline scheme is badly inaccurate:
+/// measured RMS/pA on Table 1 (C = 0.5) is 0.11, 0.046, 0.026 at `h/dx` = 1, 1.3, 1.5
+/// (2, 4, 4 neighbours in 1D) against 0.0024 to 0.0072 for `h/dx` from 2 to 6.
 pub const MIN_NEIGHBOURS_1D: usize = 5;
 
 /// `pA / (rho0 c0^2)` (the acoustic Mach number) above which the paper's density
-/// factors make the answer depend visibly on the amplitude (relative change of the
-/// RMS error above 1%).
+/// factors make the answer depend on the amplitude: on the pipe at dx 0.1 the RMS error
+/// rises by 0.16%, 2.2% and 62% at 1e-4, 1e-3 and 1e-2 over its small-amplitude value.
+/// [`Linearisation::Strict`](crate::Linearisation::Strict) does not depend on it.
 pub const MAX_LINEAR_AMPLITUDE: f64 = 1e-3;
 
 /// The resolution of a scene, for a wave of angular frequency `omega`.
