@@ -633,21 +633,54 @@ fn main() -> std::result::Result<(), Box<dyn StdError>> {
         });
     }
 
-    // Cost of the growth check.
-    let table1 = Pipe1d::table1();
-    let mut with = f64::INFINITY;
-    let mut without = f64::INFINITY;
+    // Cost of the checks: finite + growth scan every step against no scan but at the last
+    // step, interleaved, best of 15 (the machine is shared: single timings are noisy).
+    let table1 = Pipe1d {
+        courant: 0.5,
+        ..Pipe1d::table1()
+    };
     let mut every = f64::INFINITY;
-    for _ in 0..3 {
-        with = with.min(timed(&table1, Some(100.0), 16)?);
-        without = without.min(timed(&table1, None, 16)?);
+    let mut never = f64::INFINITY;
+    let mut default = f64::INFINITY;
+    for _ in 0..15 {
         every = every.min(timed(&table1, Some(100.0), 1)?);
+        never = never.min(timed(&table1, None, u64::MAX)?);
+        default = default.min(timed(&table1, Some(100.0), 16)?);
     }
-    let overhead = with / without - 1.0;
+    // The run-time difference is below the timing noise here; time the scan itself: the
+    // same passes over the fields as the finite and growth checks, against a step.
+    let mut sim = table1.build::<f64>()?;
+    let stats = sim.run(table1.t_end)?;
+    let step_s = stats.wall_s() / stats.steps as f64;
+    let scans = 20_000;
+    let clock = Instant::now();
+    let mut sink = 0.0_f64;
+    for _ in 0..scans {
+        let p = std::hint::black_box(sim.particles());
+        let mut finite = true;
+        let (mut d, mut v) = (0.0_f64, 0.0_f64);
+        for i in 0..p.len() {
+            finite &= p.drho()[i].is_finite() && p.u()[i][0].is_finite() && p.x()[i][0].is_finite();
+            d = d.max(p.drho()[i].abs());
+            v = v.max(p.u()[i][0].abs());
+        }
+        sink += d + v + f64::from(u8::from(finite));
+    }
+    std::hint::black_box(sink);
+    let scan_s = clock.elapsed().as_secs_f64() / scans as f64;
+    let per_step = scan_s / step_s;
+    let overhead = per_step / 16.0;
     println!(
-        "\ngrowth check (Table 1, best of 3): every 16 steps {with:.3} s, off {without:.3} s (overhead {:.2}%), every step {every:.3} s ({:.2}%)",
-        100.0 * overhead,
-        100.0 * (every / without - 1.0)
+        "\nscan of the fields {:.2} us, a step {:.1} us: checks cost {:.3}% of a step when run every step, {:.4}% at the default interval of 16",
+        1e6 * scan_s,
+        1e6 * step_s,
+        100.0 * per_step,
+        100.0 * overhead
+    );
+    println!(
+        "whole runs (Table 1 at C 0.5, best of 15): checks every step {every:.4} s, never {never:.4} s ({:+.2}%), every 16 steps {default:.4} s ({:+.2}%)",
+        100.0 * (every / never - 1.0),
+        100.0 * (default / never - 1.0)
     );
 
     // CSV.

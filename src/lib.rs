@@ -18,6 +18,10 @@
 //! ([`PipeSolution`]) and error norms ([`ErrorNorms`]). Everything is generic over the
 //! scalar `T: `[`Real`] (`f32`, `f64`) and the dimension `const D: usize`.
 //!
+//! [`stability`] knows each scheme's time-step limit: the builder refuses a `dt` above it
+//! ([`Error::TimeStepAboveLimit`]), runs stop on blow-up ([`Error::Unbounded`],
+//! [`Error::NonFinite`]); see `docs/stability.md`.
+//!
 //! ## The paper's base case
 //!
 //! ```

@@ -364,3 +364,60 @@ fn pipe_predictor_corrector_limit_is_a_growth_budget() {
     let mut sim = pipe_unchecked(&forced, PredictorCorrector::new());
     assert!(sim.run(forced.t_end).unwrap_err().is_blow_up());
 }
+
+/// A 16 x 16 square patch of fluid particles with free edges, no source, a small
+/// pseudo-random initial density.
+fn patch(h_ratio: f64) -> (Particles<f64, 2>, f64) {
+    let (n, dx) = (16usize, 0.1);
+    let x: Vec<[f64; 2]> = (0..n * n)
+        .map(|k| [(k % n) as f64 * dx, (k / n) as f64 * dx])
+        .collect();
+    let drho = (0..n * n)
+        .map(|k| 1e-6 * (((k * 7919) % 101) as f64 / 101.0 - 0.5))
+        .collect();
+    let particles = Particles::new(
+        x,
+        vec![[0.0; 2]; n * n],
+        drho,
+        vec![dx * dx; n * n],
+        vec![Role::Fluid; n * n],
+    )
+    .unwrap();
+    (particles, h_ratio * dx)
+}
+
+#[test]
+fn two_dimensional_patch_has_faster_edge_modes_than_the_lattice() {
+    let c0 = 340.0;
+    let eq = LinearAcoustics::new(1.0, c0)
+        .unwrap()
+        .with_linearisation(Linearisation::Strict);
+    let (particles, h) = patch(1.3);
+    let sim = SimulationBuilder::new(particles, eq, NoSource, h, 1e-6)
+        .build()
+        .unwrap();
+    let omega = sim.max_frequency().unwrap();
+    let lattice = c0
+        * lattice_spectrum::<f64, 2, _>(&CubicSpline, h, 0.1)
+            .unwrap()
+            .lambda_max;
+    // Free edges carry modes faster than any infinite-lattice mode (unlike the 1D pipe,
+    // whose free end is slower): the lattice limit is not safe here, the scene's is.
+    assert!(omega > 1.05 * lattice, "{omega} vs {lattice}");
+    let run = |dt: f64| {
+        let (particles, h) = patch(1.3);
+        let mut sim = SimulationBuilder::new(particles, eq, NoSource, h, dt)
+            .stability_check(StabilityCheck::Off)
+            .build()
+            .unwrap();
+        sim.run(3000.0 * dt)
+    };
+    // 0.99 of the lattice limit: above the scene's, it blows up ...
+    assert!(run(0.99 * 2.0 / lattice).unwrap_err().is_blow_up());
+    // ... and 0.99 of the scene's limit stays bounded.
+    assert!(run(0.99 * 2.0 / omega).is_ok());
+    // The builder refuses a step past the scene's limit.
+    let (particles, h) = patch(1.3);
+    let built = SimulationBuilder::new(particles, eq, NoSource, h, 2.01 / omega).build();
+    assert!(matches!(built, Err(Error::TimeStepAboveLimit { .. })));
+}

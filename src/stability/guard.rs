@@ -12,7 +12,7 @@ use super::{
     operator_max_frequency, StabilityCheck, StabilityLimit, BUILD_ITERATIONS, LIMIT_MARGIN,
 };
 
-/// Default growth factor of [`GrowthGuard`]: a run stops with [`Error::Unbounded`] when a
+/// Default growth factor of the run-time growth check: a run stops with [`Error::Unbounded`] when a
 /// fluid particle's `|drho|` or `|u|` exceeds 100 times the largest value seen on the
 /// driven particles and in the initial state.
 pub const DEFAULT_GROWTH_FACTOR: f64 = 100.0;
