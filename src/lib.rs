@@ -58,10 +58,10 @@ pub mod source;
 pub mod stability;
 
 pub use analytic::PipeSolution;
-pub use equations::{AcousticEquations, LinearAcoustics, Linearisation};
+pub use equations::{AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
-pub use kernel::{CubicSpline, Kernel};
+pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
 pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
 pub use particles::{FieldsMut, Particles, Role};
@@ -70,3 +70,7 @@ pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use stability::{GrowthBudget, StabilityCheck, StabilityLimit, Warning};
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -316,12 +316,14 @@ fn absurd_finite_inputs_are_refused() {
         err(Pipe1d { dx: 100.0, ..b }),
         Some(Error::InvalidParameter { name: "dx", .. }) | Some(Error::EmptyDomain { .. })
     ));
+    // A propagation region narrower than dx holding no particle.
     assert!(matches!(
         err(Pipe1d {
-            x_max: b.x_source_end + 0.5 * b.dx,
+            x_source_end: 0.01,
+            x_max: 0.05,
             ..b
         }),
-        Some(Error::InvalidParameter { name: "dx", .. }) | Some(Error::EmptyDomain { .. })
+        Some(Error::EmptyDomain { .. })
     ));
     assert!(err(Pipe1d { h_ratio: 0.3, ..b }).is_some());
     // Overlapping particles.

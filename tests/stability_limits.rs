@@ -270,7 +270,7 @@ fn builder_refuses_a_time_step_above_the_limit_and_names_both() {
     .unwrap();
     // The scene's limit is at or just above the lattice one (the finite pipe has no mode
     // as fast as the infinite lattice's fastest).
-    assert!(limit.dt_max >= (1.0 - 2e-4) * lattice && limit.dt_max < 1.001 * lattice);
+    assert!(limit.dt_max >= (1.0 - 5e-4) * lattice && limit.dt_max < 1.001 * lattice);
     assert!(courant_max > 1.92 && courant_max < 1.93, "{courant_max}");
     let too_fast = Pipe1d {
         courant: 1.01 * courant_max,
@@ -420,4 +420,65 @@ fn two_dimensional_patch_has_faster_edge_modes_than_the_lattice() {
     let (particles, h) = patch(1.3);
     let built = SimulationBuilder::new(particles, eq, NoSource, h, 2.01 / omega).build();
     assert!(matches!(built, Err(Error::TimeStepAboveLimit { .. })));
+}
+
+/// The kernel-corrected operator is not self-adjoint: the builder says so, estimates its
+/// fastest mode by power iteration (close to the standard operator's), and its free ends
+/// grow at any time step (a semi-discrete instability) until the growth check stops the run.
+#[test]
+fn corrected_operator_free_ends_grow_at_any_time_step() {
+    let line = || {
+        let (n, dx) = (120usize, 0.1);
+        let k = 2.0 * std::f64::consts::PI;
+        let x: Vec<[f64; 1]> = (0..n).map(|i| [i as f64 * dx]).collect();
+        let drho: Vec<f64> = x.iter().map(|x| 1e-3 * (k * x[0]).sin()).collect();
+        let u = drho.iter().map(|d| [*d]).collect();
+        (
+            Particles::new(x, u, drho, vec![dx; n], vec![Role::Fluid; n]).unwrap(),
+            3.25 * dx,
+        )
+    };
+    let strict = Linearisation::Strict;
+    let (particles, h) = line();
+    let standard = SimulationBuilder::new(
+        particles,
+        LinearAcoustics::new(1.0, 1.0)
+            .unwrap()
+            .with_linearisation(strict),
+        NoSource,
+        h,
+        1e-3,
+    )
+    .kernel(WendlandC4)
+    .build()
+    .unwrap()
+    .stability_limit()
+    .unwrap();
+    assert!(standard.self_adjoint);
+    for courant in [0.1, 0.01] {
+        let (particles, h) = line();
+        let mut sim = SimulationBuilder::new(
+            particles,
+            CorrectedAcoustics::new(1.0, 1.0)
+                .unwrap()
+                .with_linearisation(strict),
+            NoSource,
+            h,
+            courant * h,
+        )
+        .kernel(WendlandC4)
+        .build()
+        .unwrap();
+        let limit = sim.stability_limit().unwrap();
+        assert!(!limit.self_adjoint);
+        assert!((limit.omega_max / standard.omega_max - 1.0).abs() < 0.05);
+        match sim.run(6.0) {
+            Err(Error::Unbounded { particle, time, .. }) => {
+                // At a free end, after about 1.5 s whatever the step.
+                assert!(!(3..=116).contains(&particle), "{particle}");
+                assert!(time > 0.5 && time < 3.0, "{time}");
+            }
+            other => panic!("expected Unbounded, got {other:?}"),
+        }
+    }
 }

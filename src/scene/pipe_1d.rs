@@ -1,7 +1,7 @@
 //! The paper's 1D pipe: a plane wave driven from a source region into a quiet pipe.
 
 use crate::analytic::PipeSolution;
-use crate::equations::{LinearAcoustics, Linearisation};
+use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
 use crate::error::{finite, positive, Error, Result};
 use crate::integrator::{Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
@@ -14,8 +14,13 @@ use crate::source::PlaneWave;
 use crate::stability::{GrowthBudget, Resolution, StabilityCheck, Warning};
 
 /// The pipe with the default parts (cubic spline, all-pair search, leap-frog).
-pub type PipeSimulation<T, K = CubicSpline, N = AllPairs, I = LeapFrog<T, 1>> =
-    Simulation<T, 1, K, N, LinearAcoustics<T>, I, PlaneWave<T, 1>>;
+pub type PipeSimulation<
+    T,
+    K = CubicSpline,
+    N = AllPairs,
+    I = LeapFrog<T, 1>,
+    E = LinearAcoustics<T>,
+> = Simulation<T, 1, K, N, E, I, PlaneWave<T, 1>>;
 
 /// The paper's pipe problem (section 3 and Table 1).
 ///
@@ -117,7 +122,8 @@ impl Pipe1d {
     ///
     /// Besides ranges and finiteness it refuses finite but absurd inputs with
     /// [`Error::InvalidParameter`]: `h_ratio < 0.5` (`h < dx/2`: the support `2h` holds no
-    /// neighbour, nothing propagates), `dx` larger than the propagation region, and an
+    /// neighbour, nothing propagates), `dx` larger than the domain `[x_min, x_max]` (a
+    /// source or propagation region without particles is [`Error::EmptyDomain`]), an
     /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero), and more
     /// than [`MAX_PARTICLES`](Self::MAX_PARTICLES) particles. Large
     /// but possible amplitudes are a [`Warning`] ([`warnings`](Self::warnings)).
@@ -130,11 +136,11 @@ impl Pipe1d {
                 reason: "h < dx/2: the kernel support holds no neighbour",
             });
         }
-        if self.dx > self.x_max - self.x_source_end {
+        if self.dx > self.x_max - self.x_min {
             return Err(Error::InvalidParameter {
                 name: "dx",
                 value: self.dx,
-                reason: "larger than the propagation region [x_source_end, x_max]",
+                reason: "larger than the domain [x_min, x_max]",
             });
         }
         let count = (self.x_max - self.x_min) / self.dx;
@@ -274,8 +280,13 @@ impl Pipe1d {
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
-        let check = StabilityCheck::Budget(GrowthBudget::over_steps(self.steps()));
-        self.build_checked(kernel, search, integrator, check)
+        self.build_checked(kernel, search, integrator, self.stability_check())
+    }
+
+    /// The check [`build_with`](Self::build_with) uses: a growth factor 2 over the run's
+    /// [`steps`](Self::steps).
+    pub fn stability_check(&self) -> StabilityCheck {
+        StabilityCheck::Budget(GrowthBudget::over_steps(self.steps()))
     }
 
     /// The pipe with the given parts and time-step check
@@ -293,9 +304,49 @@ impl Pipe1d {
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
-        let particles = self.particles::<T>()?;
         let equations = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
             .with_linearisation(self.linearisation);
+        self.build_with_equations_checked(kernel, search, equations, integrator, check)
+    }
+
+    /// The pipe with the given kernel, search, equations and integrator (the equations
+    /// should use this pipe's `rho0`, `c0` and linearisation), with the time-step check of
+    /// [`build_with`](Self::build_with).
+    pub fn build_with_equations<T, K, N, E, I>(
+        &self,
+        kernel: K,
+        search: N,
+        equations: E,
+        integrator: I,
+    ) -> Result<PipeSimulation<T, K, N, I, E>>
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        E: AcousticEquations<T, 1>,
+        I: Integrator<T, 1>,
+    {
+        let check = self.stability_check();
+        self.build_with_equations_checked(kernel, search, equations, integrator, check)
+    }
+
+    /// [`build_with_equations`](Self::build_with_equations) with the given time-step check.
+    pub fn build_with_equations_checked<T, K, N, E, I>(
+        &self,
+        kernel: K,
+        search: N,
+        equations: E,
+        integrator: I,
+        check: StabilityCheck,
+    ) -> Result<PipeSimulation<T, K, N, I, E>>
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        E: AcousticEquations<T, 1>,
+        I: Integrator<T, 1>,
+    {
+        let particles = self.particles::<T>()?;
         let source = PlaneWave::new(
             T::of(self.amplitude),
             T::of(self.omega),
@@ -319,12 +370,13 @@ impl Pipe1d {
 
     /// Errors of a pipe simulation against [`solution`](Self::solution) at its current
     /// time, over the fluid particles: the reached region is `x <= x_source_end + c0 t`.
-    pub fn errors<T, K, N, I>(&self, sim: &PipeSimulation<T, K, N, I>) -> ErrorNorms
+    pub fn errors<T, K, N, I, E>(&self, sim: &PipeSimulation<T, K, N, I, E>) -> ErrorNorms
     where
         T: Real,
         K: Kernel<T, 1>,
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
+        E: AcousticEquations<T, 1>,
     {
         let exact = self.solution::<f64>();
         let t = sim.t().as_f64();

@@ -8,9 +8,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 
 use super::lattice::integrator_omega_dt;
-use super::{
-    operator_max_frequency, StabilityCheck, StabilityLimit, BUILD_ITERATIONS, LIMIT_MARGIN,
-};
+use super::{operator_spectrum, StabilityCheck, StabilityLimit, BUILD_ITERATIONS, LIMIT_MARGIN};
 
 /// Default growth factor of the run-time growth check: a run stops with [`Error::Unbounded`] when a
 /// fluid particle's `|drho|` or `|u|` exceeds 100 times the largest value seen on the
@@ -109,7 +107,8 @@ where
         }
         return Ok((dt, None));
     }
-    let omega_max = operator_max_frequency(system, BUILD_ITERATIONS);
+    let spectrum = operator_spectrum(system, BUILD_ITERATIONS);
+    let omega_max = spectrum.omega_max;
     let omega_dt_max = integrator_omega_dt(integrator, budget)?;
     let dt_max = if omega_max > 0.0 {
         (1.0 - LIMIT_MARGIN) * omega_dt_max / omega_max
@@ -121,6 +120,7 @@ where
         omega_dt_max,
         dt_max,
         budget,
+        self_adjoint: spectrum.self_adjoint,
     };
     let dt = match safety.dt_fraction {
         Some(fraction) if dt_max.is_finite() => T::of(fraction * dt_max),

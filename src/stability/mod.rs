@@ -28,7 +28,7 @@ pub use amplification::{
 };
 pub use guard::{DEFAULT_GROWTH_FACTOR, OVERLAP_FRACTION};
 pub use lattice::{lattice_spectrum, lattice_symbol, max_stable_dt, LatticeSpectrum};
-pub use operator::operator_max_frequency;
+pub use operator::{operator_max_frequency, operator_spectrum, OperatorSpectrum};
 pub use resolution::{Resolution, Warning};
 
 /// Whether and how the builder checks the time step against the stability limit.
@@ -69,13 +69,17 @@ pub struct StabilityLimit {
     pub dt_max: f64,
     /// The budget used.
     pub budget: GrowthBudget,
+    /// Whether the scene's linearised operator is self-adjoint in the energy inner product
+    /// (see [`OperatorSpectrum::self_adjoint`]); when false, `omega_max` comes from power
+    /// iteration and the scheme may grow at any time step.
+    pub self_adjoint: bool,
 }
 
 /// Lanczos iterations the builder runs to find the fastest mode.
 pub const BUILD_ITERATIONS: usize = 100;
 
 /// The builder's limit is `(1 - LIMIT_MARGIN)` times `omega_dt_max / omega_max`: the
-/// Lanczos estimate of `omega_max` converges from below (1e-6 relative after
-/// [`BUILD_ITERATIONS`] on the pipe), and just above the leap-frog's limit the fastest
+/// Lanczos estimate of `omega_max` converges from below (4e-5 relative after
+/// [`BUILD_ITERATIONS`] on the pipe at dx 0.1), and just above the leap-frog's limit the fastest
 /// mode grows fast (`|G| = 1 + 2 sqrt(omega dt - 2)`).
-pub const LIMIT_MARGIN: f64 = 1e-4;
+pub const LIMIT_MARGIN: f64 = 2e-4;

@@ -30,11 +30,11 @@ const PROBE: f64 = 1e-9;
 /// afterwards; positions are not touched and [`AcousticSystem::drive`] is not called.
 ///
 /// The estimate is a lower bound that converges from below. On the pipe at `dx = 0.1`,
-/// `h/dx = 3.25` (700 fluid particles) it is 1.2e-4 below its converged value after 40
-/// iterations, 3.6e-5 after 60 and 1e-6 after 100; the converged value is 7.6e-5 below
+/// `h/dx = 3.25` (700 fluid particles) it is 3.2e-4 below its converged value after 40
+/// iterations, 2.3e-4 after 60 and 4.1e-5 after 100; the converged value is 7.6e-5 below
 /// the infinite-lattice one ([`lattice_spectrum`](super::lattice_spectrum)), and 3e-3 below
 /// it for a pipe of 100 particles: the free end and the driven region add no faster
-/// mode, and the lattice value is an upper bound.
+/// mode there. (In 2D, free edges do add faster modes: `tests/stability_limits.rs`.)
 ///
 /// ```
 /// use sph_acoustics::{Pipe1d, stability::lattice_spectrum, CubicSpline};
@@ -42,9 +42,41 @@ const PROBE: f64 = 1e-9;
 /// let mut sim = pipe.build::<f64>().unwrap();
 /// let omega = sim.estimate_max_frequency(100);
 /// let lattice = pipe.c0 * lattice_spectrum::<f64, 1, _>(&CubicSpline, pipe.h(), pipe.dx).unwrap().lambda_max;
-/// assert!(omega < lattice && omega > (1.0 - 1e-4) * lattice);
+/// assert!(omega < lattice && omega > (1.0 - 2e-4) * lattice);
 /// ```
 pub fn operator_max_frequency<T, const D: usize, S>(system: &mut S, iterations: usize) -> f64
+where
+    T: Real,
+    S: AcousticSystem<T, D>,
+{
+    operator_spectrum(system, iterations).omega_max
+}
+
+/// What [`operator_spectrum`] finds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatorSpectrum {
+    /// Angular frequency of the fastest mode (rad/s): from Lanczos when the operator is
+    /// self-adjoint, else `sqrt` of the spectral radius of `B` from power iteration.
+    pub omega_max: f64,
+    /// Whether `B` passed the self-adjointness test in the `m`-weighted inner product
+    /// (true for [`LinearAcoustics`](crate::LinearAcoustics); false for an operator that
+    /// does not conserve the acoustic energy, such as the kernel-corrected one, whose
+    /// modes may then grow at any time step: the run-time growth check is what catches
+    /// that).
+    pub self_adjoint: bool,
+    /// `|<Bv, w> - <v, Bw>| / (|Bv| |w|)` for two pseudo-random vectors.
+    pub symmetry_defect: f64,
+}
+
+/// The fastest mode of `system` and whether its operator is self-adjoint (see the module
+/// documentation); [`operator_max_frequency`] returns its `omega_max`. A non-self-adjoint
+/// operator falls back to `4 * iterations` power iterations (geometric mean of the growth
+/// over the second half), which estimate the spectral radius of `B` even for a complex
+/// dominant pair.
+pub fn operator_spectrum<T, const D: usize, S>(
+    system: &mut S,
+    iterations: usize,
+) -> OperatorSpectrum
 where
     T: Real,
     S: AcousticSystem<T, D>,
@@ -54,7 +86,11 @@ where
         .filter(|&i| system.particles().role()[i] == Role::Fluid)
         .collect();
     if fluid.is_empty() || iterations == 0 {
-        return 0.0;
+        return OperatorSpectrum {
+            omega_max: 0.0,
+            self_adjoint: true,
+            symmetry_defect: 0.0,
+        };
     }
     let mass: Vec<f64> = fluid
         .iter()
@@ -104,16 +140,57 @@ where
 
     let m = fluid.len();
     let steps = iterations.min(m);
-    // Deterministic pseudo-random start (a 64-bit LCG), so that builds are reproducible.
+    // Deterministic pseudo-random vectors (a 64-bit LCG), so that builds are reproducible.
     let mut state = 0x9E37_79B9_7F4A_7C15_u64;
-    let mut q: Vec<f64> = (0..m)
-        .map(|_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        })
-        .collect();
+    let mut random = |m: usize| -> Vec<f64> {
+        (0..m)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+            })
+            .collect()
+    };
+    // Self-adjointness test.
+    let (v, w0) = (random(m), random(m));
+    let (mut bv, mut bw) = (vec![0.0; m], vec![0.0; m]);
+    apply(&v, &mut bv, system);
+    apply(&w0, &mut bw, system);
+    let scale = dot(&bv, &bv).sqrt() * dot(&w0, &w0).sqrt();
+    let symmetry_defect = if scale > 0.0 {
+        (dot(&bv, &w0) - dot(&v, &bw)).abs() / scale
+    } else {
+        0.0
+    };
+    let tolerance = (1e4 * T::epsilon().as_f64()).max(1e-6);
+    if symmetry_defect > tolerance {
+        // Power iteration on B.
+        let mut q = v;
+        let mut w = vec![0.0; m];
+        let total = 4 * iterations.max(1);
+        let mut log_growth = 0.0;
+        for k in 0..total {
+            let norm = dot(&q, &q).sqrt();
+            if norm == 0.0 || !norm.is_finite() {
+                break;
+            }
+            q.iter_mut().for_each(|x| *x /= norm);
+            apply(&q, &mut w, system);
+            if k >= total / 2 {
+                log_growth += dot(&w, &w).sqrt().max(f64::MIN_POSITIVE).ln();
+            }
+            core::mem::swap(&mut q, &mut w);
+        }
+        let radius = (log_growth / (total - total / 2) as f64).exp();
+        restore(system, &saved_drho, &saved_u);
+        return OperatorSpectrum {
+            omega_max: radius.sqrt(),
+            self_adjoint: false,
+            symmetry_defect,
+        };
+    }
+    let mut q = random(m);
     let norm = dot(&q, &q).sqrt();
     q.iter_mut().for_each(|x| *x /= norm);
     let mut q_prev = vec![0.0; m];
@@ -138,12 +215,22 @@ where
             q[k] = w[k] / b;
         }
     }
-    {
-        let fields = system.particles_mut().fields_mut();
-        fields.drho.copy_from_slice(&saved_drho);
-        fields.u.copy_from_slice(&saved_u);
+    restore(system, &saved_drho, &saved_u);
+    OperatorSpectrum {
+        omega_max: largest_eigenvalue(&alpha, &beta).max(0.0).sqrt(),
+        self_adjoint: true,
+        symmetry_defect,
     }
-    largest_eigenvalue(&alpha, &beta).max(0.0).sqrt()
+}
+
+fn restore<T: Real, const D: usize, S: AcousticSystem<T, D>>(
+    system: &mut S,
+    drho: &[T],
+    u: &[[T; D]],
+) {
+    let fields = system.particles_mut().fields_mut();
+    fields.drho.copy_from_slice(drho);
+    fields.u.copy_from_slice(u);
 }
 
 /// Largest eigenvalue of the symmetric tridiagonal matrix with diagonal `alpha` and
