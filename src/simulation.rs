@@ -531,10 +531,12 @@ where
             .pressure(self.system.particles.drho()[i])
     }
 
-    /// Mutable access to the particles; the integrator's cached rates are dropped and
-    /// the neighbour list rebuilt.
+    /// Mutable access to the particles; the integrator's cached rates are dropped, the
+    /// neighbour list rebuilt and the growth check's reference raised to the new fields
+    /// (the stability limit is not recomputed).
     pub fn with_particles_mut<R>(&mut self, edit: impl FnOnce(&mut Particles<T, D>) -> R) -> R {
         let result = edit(&mut self.system.particles);
+        self.growth.absorb(&self.system.particles);
         self.integrator.reset();
         self.system.rebuild_neighbors();
         result

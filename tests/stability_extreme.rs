@@ -422,3 +422,20 @@ fn blow_up_is_reported_with_step_time_and_particle() {
         Ok(_) => assert!(sim.particles().drho().iter().all(|d| d.is_finite())),
     }
 }
+
+#[test]
+fn a_pulse_injected_mid_run_is_not_taken_for_growth() {
+    let mut sim = small().build::<f64>().unwrap();
+    sim.run(0.01).unwrap();
+    let i = sim
+        .particles()
+        .role()
+        .iter()
+        .rposition(|&r| r == Role::Fluid)
+        .unwrap()
+        - 50;
+    // 1000 times the source's density amplitude, far from the front.
+    let drho = 1000.0 * small().amplitude / small().c0.powi(2);
+    sim.with_particles_mut(|p| p.fields_mut().drho[i] = drho);
+    sim.run(0.02).unwrap();
+}

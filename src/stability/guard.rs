@@ -171,6 +171,20 @@ impl GrowthGuard {
         guard
     }
 
+    /// Raises the reference to the largest values of `particles` (after the caller edited
+    /// the fields, so that an injected pulse is not taken for growth). A wave carries
+    /// `drho` and `u` in proportion, so both references are raised by the larger of the two
+    /// relative increases (an injected density pulse will set the fluid moving).
+    pub(crate) fn absorb<T: Real, const D: usize>(&mut self, particles: &Particles<T, D>) {
+        let fresh = Self::new(self.factor, particles);
+        let ratio = |new: f64, old: f64| if old > 0.0 { new / old } else { 1.0 };
+        let raise = ratio(fresh.reference_drho, self.reference_drho)
+            .max(ratio(fresh.reference_u, self.reference_u))
+            .max(1.0);
+        self.reference_drho = (raise * self.reference_drho).max(fresh.reference_drho);
+        self.reference_u = (raise * self.reference_u).max(fresh.reference_u);
+    }
+
     /// Updates the reference from the driven particles, then checks the fluid ones.
     /// A reference of zero (nothing has moved yet) checks nothing.
     pub(crate) fn check<T: Real, const D: usize>(
