@@ -25,6 +25,10 @@
 //! ([`scene::PulseReflection1d`], [`scene::StandingWave1d`], [`scene::Interference1d`])
 //! are described in `docs/scenes.md`.
 //!
+//! [`stability`] knows each scheme's time-step limit: the builder refuses a `dt` above it
+//! ([`Error::TimeStepAboveLimit`]), runs stop on blow-up ([`Error::Unbounded`],
+//! [`Error::NonFinite`]); see `docs/stability.md`.
+//!
 //! ## The paper's base case
 //!
 //! ```
@@ -62,6 +66,7 @@ pub mod scene;
 pub mod simulation;
 pub mod source;
 pub mod split_source;
+pub mod stability;
 
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
@@ -82,6 +87,7 @@ pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use split_source::SplitSource;
+pub use stability::{GrowthBudget, StabilityCheck, StabilityLimit, Warning};
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -223,13 +223,17 @@ fn blow_up_is_reported_not_returned() {
         .with_linearisation(Linearisation::Strict);
     let h = 0.325;
     // 50 times the leap-frog's stability limit (c0 dt / h of about 1.9).
+    // (The builder refuses such a step: the check is switched off to force the run; the
+    // growth check then stops it before it turns non-finite.)
     let mut sim = SimulationBuilder::new(particles, eq, NoSource, h, 100.0 * h / 340.0)
+        .stability_check(StabilityCheck::Off)
         .build()
         .unwrap();
     match sim.run(1e6 * h / 340.0) {
-        Err(Error::NonFinite { step, particle, .. }) => {
+        Err(Error::NonFinite { step, particle, .. })
+        | Err(Error::Unbounded { step, particle, .. }) => {
             assert!(step > 0 && particle < 40);
         }
-        other => panic!("expected NonFinite, got {other:?}"),
+        other => panic!("expected NonFinite or Unbounded, got {other:?}"),
     }
 }

@@ -73,9 +73,13 @@ where
     let u = drho.iter().map(|d| [c0 * d / rho0]).collect();
     let particles = Particles::new(x, u, drho, vec![rho0 * dx; n], vec![Role::Fluid; n])?;
     let start = std::time::Instant::now();
+    // No growth check: the free ends of the kernel-corrected operator carry modes that
+    // grow at any time step (a semi-discrete instability, see docs/stability.md); they
+    // stay outside the measurement window over these runs.
     let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, case.courant * h / c0)
         .kernel(kernel)
         .integrator(integrator)
+        .growth_bound(None)
         .build()?;
     // The window's projection onto sin and cos: p = a sin(kx) + b cos(kx) = A' sin(kx - phi).
     // Particles do not move (strict linearisation), so the basis is computed once.

@@ -11,6 +11,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{Simulation, SimulationBuilder};
 use crate::source::PlaneWave;
+use crate::stability::{GrowthBudget, Resolution, StabilityCheck, Warning};
 
 /// The pipe with the default parts (cubic spline, all-pair search, leap-frog).
 pub type PipeSimulation<
@@ -94,6 +95,9 @@ impl Pipe1d {
         }
     }
 
+    /// The most particles [`validate`](Self::validate) accepts (1e8: about 4 GB of fields).
+    pub const MAX_PARTICLES: f64 = 1e8;
+
     /// Smoothing length `h = h_ratio dx` (m).
     pub fn h(&self) -> f64 {
         self.h_ratio * self.dx
@@ -115,7 +119,78 @@ impl Pipe1d {
     }
 
     /// Checks every parameter; called by [`build`](Self::build).
+    ///
+    /// Besides ranges and finiteness it refuses finite but absurd inputs with
+    /// [`Error::InvalidParameter`]: `h_ratio < 0.5` (`h < dx/2`: the support `2h` holds no
+    /// neighbour, nothing propagates), `dx` larger than the domain `[x_min, x_max]` (a
+    /// source or propagation region without particles is [`Error::EmptyDomain`]), an
+    /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero), and more
+    /// than [`MAX_PARTICLES`](Self::MAX_PARTICLES) particles. Large
+    /// but possible amplitudes are a [`Warning`] ([`warnings`](Self::warnings)).
     pub fn validate(&self) -> Result<()> {
+        self.validate_core()?;
+        if self.h_ratio < 0.5 {
+            return Err(Error::InvalidParameter {
+                name: "h_ratio",
+                value: self.h_ratio,
+                reason: "h < dx/2: the kernel support holds no neighbour",
+            });
+        }
+        if self.dx > self.x_max - self.x_min {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "larger than the domain [x_min, x_max]",
+            });
+        }
+        let count = (self.x_max - self.x_min) / self.dx;
+        if count > Self::MAX_PARTICLES {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "more than 1e8 particles in [x_min, x_max]",
+            });
+        }
+        if self.amplitude.abs() >= self.rho0 * self.c0 * self.c0 {
+            return Err(Error::InvalidParameter {
+                name: "amplitude",
+                value: self.amplitude,
+                reason: "|pA| >= rho0 c0^2: the density rho0 + drho would reach zero",
+            });
+        }
+        Ok(())
+    }
+
+    /// Points per wavelength, neighbours per support, `h/dx` and the acoustic Mach number
+    /// `pA / (rho0 c0^2)` of this pipe.
+    pub fn resolution(&self) -> Resolution {
+        let h = self.h();
+        let support = 2.0 * h;
+        let neighbours =
+            2 * ((support / self.dx * (1.0 - 1e-12)).ceil() as usize).saturating_sub(1);
+        Resolution {
+            points_per_wavelength: 2.0 * core::f64::consts::PI * self.c0
+                / (self.omega.abs() * self.dx),
+            neighbours_per_support: neighbours,
+            h_over_dx: self.h_ratio,
+            mach: self.amplitude.abs() / (self.rho0 * self.c0 * self.c0),
+        }
+    }
+
+    /// What makes this pipe's answer unreliable (under-resolution, too few neighbours,
+    /// amplitude past the linear regime), as values; empty for Table 1.
+    pub fn warnings(&self) -> Vec<Warning> {
+        self.resolution().warnings(1)
+    }
+
+    /// Steps of a run to `t_end` at this pipe's `dt`.
+    pub fn steps(&self) -> f64 {
+        (self.t_end / self.dt()).ceil().max(1.0)
+    }
+
+    /// The checks of [`validate`](Self::validate) that existed before the stability
+    /// checks.
+    fn validate_core(&self) -> Result<()> {
         positive("dx", self.dx)?;
         positive("h_ratio", self.h_ratio)?;
         positive("courant", self.courant)?;
@@ -188,6 +263,11 @@ impl Pipe1d {
     }
 
     /// The pipe with the given kernel, search and integrator.
+    ///
+    /// The time step is checked against the stability limit with a growth budget of a
+    /// factor 2 over the run's [`steps`](Self::steps) (see
+    /// [`stability`](crate::stability)): [`Error::TimeStepAboveLimit`] above it. Use
+    /// [`build_checked`](Self::build_checked) for another check or none.
     pub fn build_with<T, K, N, I>(
         &self,
         kernel: K,
@@ -200,19 +280,64 @@ impl Pipe1d {
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
+        self.build_checked(kernel, search, integrator, self.stability_check())
+    }
+
+    /// The check [`build_with`](Self::build_with) uses: a growth factor 2 over the run's
+    /// [`steps`](Self::steps).
+    pub fn stability_check(&self) -> StabilityCheck {
+        StabilityCheck::Budget(GrowthBudget::over_steps(self.steps()))
+    }
+
+    /// The pipe with the given parts and time-step check
+    /// ([`StabilityCheck::Off`] to run past the limit on purpose).
+    pub fn build_checked<T, K, N, I>(
+        &self,
+        kernel: K,
+        search: N,
+        integrator: I,
+        check: StabilityCheck,
+    ) -> Result<PipeSimulation<T, K, N, I>>
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        I: Integrator<T, 1>,
+    {
         let equations = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
             .with_linearisation(self.linearisation);
-        self.build_with_equations(kernel, search, equations, integrator)
+        self.build_with_equations_checked(kernel, search, equations, integrator, check)
     }
 
     /// The pipe with the given kernel, search, equations and integrator (the equations
-    /// should use this pipe's `rho0`, `c0` and linearisation).
+    /// should use this pipe's `rho0`, `c0` and linearisation), with the time-step check of
+    /// [`build_with`](Self::build_with).
     pub fn build_with_equations<T, K, N, E, I>(
         &self,
         kernel: K,
         search: N,
         equations: E,
         integrator: I,
+    ) -> Result<PipeSimulation<T, K, N, I, E>>
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        E: AcousticEquations<T, 1>,
+        I: Integrator<T, 1>,
+    {
+        let check = self.stability_check();
+        self.build_with_equations_checked(kernel, search, equations, integrator, check)
+    }
+
+    /// [`build_with_equations`](Self::build_with_equations) with the given time-step check.
+    pub fn build_with_equations_checked<T, K, N, E, I>(
+        &self,
+        kernel: K,
+        search: N,
+        equations: E,
+        integrator: I,
+        check: StabilityCheck,
     ) -> Result<PipeSimulation<T, K, N, I, E>>
     where
         T: Real,
@@ -239,6 +364,7 @@ impl Pipe1d {
         .kernel(kernel)
         .search(search)
         .integrator(integrator)
+        .stability_check(check)
         .build()
     }
 
