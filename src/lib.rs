@@ -53,12 +53,14 @@ pub mod simulation;
 pub mod source;
 
 pub use analytic::PipeSolution;
-pub use equations::{AcousticEquations, LinearAcoustics, Linearisation};
+pub use equations::{AcousticEquations, LinearAcoustics, Linearisation, PairContext};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel};
 pub use metrics::ErrorNorms;
-pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
+pub use neighbor::{
+    AllPairs, CellList, Domain, NeighborList, NeighborSearch, Open, PairList, PeriodicBox,
+};
 pub use particles::{FieldsMut, Particles, Role};
 pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};

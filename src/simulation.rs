@@ -9,15 +9,21 @@
 //! rebuilt only when some particle has moved more than `skin / 2` since the last build,
 //! so it always contains every pair within the support. A scene whose particles do not
 //! move builds it once.
+//!
+//! The rates are evaluated from a half list ([`PairList`]): each interacting pair once,
+//! with its kernel gradient computed once per change of positions, and per-particle
+//! factors (`m/rho`, `p/rho^2`) precomputed into scratch the system owns, so no step
+//! allocates. Pairs of two driven particles are left out.
 
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
+use crate::equations::PairContext;
 use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::neighbor::{AllPairs, NeighborList, NeighborSearch};
+use crate::neighbor::{AllPairs, Domain, NeighborList, NeighborSearch, Open, PairList};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
@@ -64,12 +70,16 @@ pub struct StepView<'a, T, const D: usize> {
 
 /// The physical part of a simulation: what the integrator sees through [`AcousticSystem`].
 #[derive(Debug, Clone)]
-struct SphSystem<T, const D: usize, K, N, E, S> {
+struct SphSystem<T, const D: usize, K, N, E, S, B> {
     particles: Particles<T, D>,
     kernel: K,
     h: T,
     search: N,
+    domain: B,
     neighbors: NeighborList,
+    pairs: PairList<T, D>,
+    gradients_valid: bool,
+    scratch: Vec<T>,
     skin: T,
     x_at_build: Vec<[T; D]>,
     builds: u64,
@@ -77,29 +87,46 @@ struct SphSystem<T, const D: usize, K, N, E, S> {
     source: S,
 }
 
-impl<T, const D: usize, K, N, E, S> SphSystem<T, D, K, N, E, S>
+impl<T, const D: usize, K, N, E, S, B> SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
     K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
+    B: Domain<T, D>,
 {
     fn rebuild_neighbors(&mut self) {
         let radius = self.kernel.support_radius(self.h) + self.skin;
-        self.search
-            .find(self.particles.x(), radius, &mut self.neighbors);
+        self.search.find_in(
+            &self.domain,
+            self.particles.x(),
+            radius,
+            &mut self.neighbors,
+        );
+        self.pairs.build(&self.neighbors, self.particles.role());
+        self.gradients_valid = false;
         self.x_at_build.clear();
         self.x_at_build.extend_from_slice(self.particles.x());
         self.builds += 1;
     }
+
+    /// Brings the pair gradients up to the current positions.
+    fn update_gradients(&mut self) {
+        if !self.gradients_valid {
+            self.pairs
+                .update_gradients(&self.kernel, self.h, &self.domain, self.particles.x());
+            self.gradients_valid = true;
+        }
+    }
 }
 
-impl<T, const D: usize, K, N, E, S> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S>
+impl<T, const D: usize, K, N, E, S, B> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
     K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
     E: AcousticEquations<T, D>,
     S: Source<T, D>,
+    B: Domain<T, D>,
 {
     fn particles(&self) -> &Particles<T, D> {
         &self.particles
@@ -125,6 +152,7 @@ where
     }
 
     fn positions_changed(&mut self) {
+        self.gradients_valid = false;
         let half_skin = self.skin * T::of(0.5);
         let limit = half_skin * half_skin;
         let moved_too_far = self
@@ -139,18 +167,33 @@ where
     }
 
     fn density_rate(&mut self, out: &mut [T]) -> u64 {
+        self.update_gradients();
+        let context = PairContext {
+            kernel: &self.kernel,
+            h: self.h,
+            neighbors: &self.neighbors,
+            pairs: &self.pairs,
+        };
         self.equations
-            .density_rate(&self.kernel, self.h, &self.particles, &self.neighbors, out)
+            .density_rate_pairs(&context, &self.particles, &mut self.scratch, out)
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
+        self.update_gradients();
+        let context = PairContext {
+            kernel: &self.kernel,
+            h: self.h,
+            neighbors: &self.neighbors,
+            pairs: &self.pairs,
+        };
         self.equations
-            .velocity_rate(&self.kernel, self.h, &self.particles, &self.neighbors, out)
+            .velocity_rate_pairs(&context, &self.particles, &mut self.scratch, out)
     }
 }
 
 /// A scene ready to run: particles, kernel `K`, neighbour search `N`, equations `E`,
-/// integrator `I` and source `S`, with smoothing length `h` (m) and time step `dt` (s).
+/// integrator `I`, source `S` and domain `B` ([`Open`] space unless a periodic box is
+/// given), with smoothing length `h` (m) and time step `dt` (s).
 ///
 /// Build one with [`SimulationBuilder`] (or a scene such as [`Pipe1d`](crate::Pipe1d)).
 #[derive(Debug, Clone)]
@@ -162,8 +205,9 @@ pub struct Simulation<
     E = LinearAcoustics<T>,
     I = LeapFrog<T, D>,
     S = PlaneWave<T, D>,
+    B = Open,
 > {
-    system: SphSystem<T, D, K, N, E, S>,
+    system: SphSystem<T, D, K, N, E, S, B>,
     integrator: I,
     t: T,
     dt: T,
@@ -198,10 +242,11 @@ pub struct Simulation<
 /// assert!((sim.t() - 0.01).abs() < 1e-15);
 /// ```
 #[derive(Debug, Clone)]
-pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S> {
+pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S, B = Open> {
     particles: Particles<T, D>,
     kernel: K,
     search: N,
+    domain: B,
     equations: E,
     integrator: I,
     source: S,
@@ -221,6 +266,7 @@ impl<T: Real, const D: usize, E, S>
             particles,
             kernel: CubicSpline,
             search: AllPairs,
+            domain: Open,
             equations,
             integrator: LeapFrog::new(),
             source,
@@ -233,13 +279,17 @@ impl<T: Real, const D: usize, E, S>
     }
 }
 
-impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I, S> {
+impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E, I, S, B> {
     /// Uses another kernel.
-    pub fn kernel<K2: Kernel<T, D>>(self, kernel: K2) -> SimulationBuilder<T, D, K2, N, E, I, S> {
+    pub fn kernel<K2: Kernel<T, D>>(
+        self,
+        kernel: K2,
+    ) -> SimulationBuilder<T, D, K2, N, E, I, S, B> {
         SimulationBuilder {
             particles: self.particles,
             kernel,
             search: self.search,
+            domain: self.domain,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
@@ -255,11 +305,12 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     pub fn search<N2: NeighborSearch<T, D>>(
         self,
         search: N2,
-    ) -> SimulationBuilder<T, D, K, N2, E, I, S> {
+    ) -> SimulationBuilder<T, D, K, N2, E, I, S, B> {
         SimulationBuilder {
             particles: self.particles,
             kernel: self.kernel,
             search,
+            domain: self.domain,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
@@ -275,13 +326,37 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     pub fn integrator<I2: Integrator<T, D>>(
         self,
         integrator: I2,
-    ) -> SimulationBuilder<T, D, K, N, E, I2, S> {
+    ) -> SimulationBuilder<T, D, K, N, E, I2, S, B> {
         SimulationBuilder {
             particles: self.particles,
             kernel: self.kernel,
             search: self.search,
+            domain: self.domain,
             equations: self.equations,
             integrator,
+            source: self.source,
+            h: self.h,
+            dt: self.dt,
+            t0: self.t0,
+            skin: self.skin,
+            check_interval: self.check_interval,
+        }
+    }
+
+    /// Measures separations in `domain`, for example a [`PeriodicBox`](crate::PeriodicBox)
+    /// (the default is [`Open`] space). The search and the rates both use it; the
+    /// search radius (support + skin) must stay below half of every periodic length.
+    pub fn domain<B2: Domain<T, D>>(
+        self,
+        domain: B2,
+    ) -> SimulationBuilder<T, D, K, N, E, I, S, B2> {
+        SimulationBuilder {
+            particles: self.particles,
+            kernel: self.kernel,
+            search: self.search,
+            domain,
+            equations: self.equations,
+            integrator: self.integrator,
             source: self.source,
             h: self.h,
             dt: self.dt,
@@ -313,13 +388,14 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
 
     /// Validates the parts and builds the simulation (the first neighbour search runs
     /// here).
-    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S>>
+    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S, B>>
     where
         K: Kernel<T, D>,
         N: NeighborSearch<T, D>,
         E: AcousticEquations<T, D>,
         I: Integrator<T, D>,
         S: Source<T, D>,
+        B: Domain<T, D>,
     {
         positive("h", self.h.as_f64())?;
         positive("dt", self.dt.as_f64())?;
@@ -344,12 +420,19 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
                 what: "no fluid particles to integrate",
             });
         }
+        if let Some(b) = self.domain.periodic_box() {
+            b.check_radius(self.kernel.support_radius(self.h) + skin)?;
+        }
         let mut system = SphSystem {
             particles: self.particles,
             kernel: self.kernel,
             h: self.h,
             search: self.search,
+            domain: self.domain,
             neighbors: NeighborList::new(),
+            pairs: PairList::new(),
+            gradients_valid: false,
+            scratch: Vec::new(),
             skin,
             x_at_build: Vec::new(),
             builds: 0,
@@ -369,7 +452,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     }
 }
 
-impl<T, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S>
+impl<T, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B>
 where
     T: Real,
     K: Kernel<T, D>,
@@ -377,6 +460,7 @@ where
     E: AcousticEquations<T, D>,
     I: Integrator<T, D>,
     S: Source<T, D>,
+    B: Domain<T, D>,
 {
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {
@@ -481,7 +565,7 @@ where
     }
 }
 
-impl<T: Real, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S> {
+impl<T: Real, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B> {
     /// The particles.
     pub fn particles(&self) -> &Particles<T, D> {
         &self.system.particles
@@ -525,5 +609,16 @@ impl<T: Real, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S> {
     /// The current neighbour list (radius `support + skin`).
     pub fn neighbors(&self) -> &NeighborList {
         &self.system.neighbors
+    }
+
+    /// The half pair list the rates are evaluated from (its gradients are those of the
+    /// last rate evaluation).
+    pub fn pairs(&self) -> &PairList<T, D> {
+        &self.system.pairs
+    }
+
+    /// The domain separations are measured in.
+    pub fn domain(&self) -> &B {
+        &self.system.domain
     }
 }

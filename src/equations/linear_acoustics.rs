@@ -1,6 +1,6 @@
 //! The paper's SPH form of the linearised acoustic equations, eqs (10)-(12).
 
-use super::AcousticEquations;
+use super::{AcousticEquations, PairContext};
 use crate::error::{positive, Result};
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;
@@ -77,6 +77,17 @@ impl<T: Real> LinearAcoustics<T> {
             Linearisation::Strict => self.rho0,
         }
     }
+}
+
+/// Dot product that starts from the first product instead of adding it to zero (the
+/// same value, except that `-0` stays `-0`; one dependent addition fewer per pair).
+#[inline(always)]
+fn dot_nonzero<T: Real, const D: usize>(a: &[T; D], b: &[T; D]) -> T {
+    let mut sum = a[0] * b[0];
+    for k in 1..D {
+        sum = sum + a[k] * b[k];
+    }
+    sum
 }
 
 impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
@@ -165,5 +176,201 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
             }
         }
         pairs
+    }
+
+    /// Once per pair: with $s_{ij} = \mathbf u_{ij} \cdot \nabla_i W_{ij} = s_{ji}$, row `i`
+    /// gains $(m_j/\rho_j) s_{ij}$ and row `j` gains $(m_i/\rho_i) s_{ij}$. Rows receive
+    /// their terms in ascending `j`, as in the full-row loop, so the sums round the same
+    /// way.
+    fn density_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [T],
+    ) -> u64 {
+        let (u, drho, mass, role) = (
+            particles.u(),
+            particles.drho(),
+            particles.mass(),
+            particles.role(),
+        );
+        let n = particles.len();
+        // m_k / rho_k of every particle.
+        scratch.clear();
+        scratch.extend((0..n).map(|k| mass[k] / self.density(drho[k])));
+        let volume = &scratch[..n];
+        let out = &mut out[..n];
+        out.fill(T::zero());
+        let pairs = context.pairs;
+        for i in 0..pairs.len() {
+            let (js, grads) = pairs.row(i);
+            if js.is_empty() {
+                continue;
+            }
+            let (ui, vi) = (u[i], volume[i]);
+            let mut sum_i = out[i];
+            for (&j, grad) in js.iter().zip(grads) {
+                let j = j as usize;
+                let s = dot_nonzero(&sub(&ui, &u[j]), grad);
+                sum_i = sum_i + volume[j] * s;
+                out[j] = out[j] + vi * s;
+            }
+            out[i] = sum_i;
+        }
+        for k in 0..n {
+            out[k] = if role[k] == Role::Fluid {
+                self.density(drho[k]) * out[k]
+            } else {
+                T::zero()
+            };
+        }
+        pairs.fluid_entries()
+    }
+
+    /// Once per pair: the force factor $m_j (p_i/\rho_i^2 + p_j/\rho_j^2)$ acts along
+    /// $-\nabla_i W_{ij}$ on `i` and along $+\nabla_i W_{ij}$ on `j`.
+    fn velocity_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [[T; D]],
+    ) -> u64 {
+        let (drho, mass, role) = (particles.drho(), particles.mass(), particles.role());
+        let n = particles.len();
+        // p_k / rho_k^2 of every particle.
+        scratch.clear();
+        scratch.extend((0..n).map(|k| {
+            let rho = self.density(drho[k]);
+            AcousticEquations::<T, D>::pressure(self, drho[k]) / (rho * rho)
+        }));
+        let p_over_rho2 = &scratch[..n];
+        let out = &mut out[..n];
+        out.fill([T::zero(); D]);
+        let pairs = context.pairs;
+        for i in 0..pairs.len() {
+            let (js, grads) = pairs.row(i);
+            if js.is_empty() {
+                continue;
+            }
+            let (pi, mi) = (p_over_rho2[i], mass[i]);
+            let mut acc_i = out[i];
+            for (&j, grad) in js.iter().zip(grads) {
+                let j = j as usize;
+                let pj = p_over_rho2[j];
+                let factor_i = mass[j] * (pi + pj);
+                let factor_j = mi * (pj + pi);
+                let out_j = &mut out[j];
+                for k in 0..D {
+                    acc_i[k] = acc_i[k] - factor_i * grad[k];
+                    out_j[k] = out_j[k] + factor_j * grad[k];
+                }
+            }
+            out[i] = acc_i;
+        }
+        for k in 0..n {
+            if role[k] != Role::Fluid {
+                out[k] = [T::zero(); D];
+            }
+        }
+        pairs.fluid_entries()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::CubicSpline;
+    use crate::neighbor::{AllPairs, NeighborSearch, Open, PairList};
+
+    /// A deterministic scatter of particles in `[0, 1)^D` with mixed roles and fields.
+    fn scene<const D: usize>(n: usize, seed: u64) -> Particles<f64, D> {
+        let mut state = seed;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x: Vec<[f64; D]> = (0..n).map(|_| core::array::from_fn(|_| next())).collect();
+        let u: Vec<[f64; D]> = (0..n)
+            .map(|_| core::array::from_fn(|_| next() - 0.5))
+            .collect();
+        let drho = (0..n).map(|_| 0.01 * (next() - 0.5)).collect();
+        let mass = (0..n).map(|_| 0.5 + next()).collect();
+        let role = (0..n)
+            .map(|_| {
+                if next() < 0.3 {
+                    Role::Driven
+                } else {
+                    Role::Fluid
+                }
+            })
+            .collect();
+        Particles::new(x, u, drho, mass, role).unwrap()
+    }
+
+    fn pair_rates_match_full_rows<const D: usize>(linearisation: Linearisation) {
+        let eq = LinearAcoustics::new(1.2, 340.0)
+            .unwrap()
+            .with_linearisation(linearisation);
+        let particles = scene::<D>(300, 7 + D as u64);
+        let h = 0.12;
+        let mut full = NeighborList::new();
+        AllPairs.find(particles.x(), 2.1 * h, &mut full);
+        let mut pairs = PairList::new();
+        pairs.build(&full, particles.role());
+        pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+        let context = PairContext {
+            kernel: &CubicSpline,
+            h,
+            neighbors: &full,
+            pairs: &pairs,
+        };
+        let n = particles.len();
+        let mut scratch = Vec::new();
+        let (mut a, mut b) = (vec![0.0; n], vec![1.0; n]);
+        let count_a = eq.density_rate(&CubicSpline, h, &particles, &full, &mut a);
+        let count_b = eq.density_rate_pairs(&context, &particles, &mut scratch, &mut b);
+        assert_eq!(count_a, count_b);
+        let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for i in 0..n {
+            assert!(
+                (a[i] - b[i]).abs() <= 1e-13 * scale,
+                "drho rate {i}: {} vs {}",
+                a[i],
+                b[i]
+            );
+        }
+        let (mut a, mut b) = (vec![[0.0; D]; n], vec![[1.0; D]; n]);
+        let count_a = eq.velocity_rate(&CubicSpline, h, &particles, &full, &mut a);
+        let count_b = eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut b);
+        assert_eq!(count_a, count_b);
+        let scale = a.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for i in 0..n {
+            for k in 0..D {
+                assert!(
+                    (a[i][k] - b[i][k]).abs() <= 1e-13 * scale,
+                    "u rate {i}: {:?} vs {:?}",
+                    a[i],
+                    b[i]
+                );
+            }
+            if particles.role()[i] == Role::Driven {
+                assert_eq!(b[i], [0.0; D]);
+            }
+        }
+    }
+
+    #[test]
+    fn pair_rates_equal_full_row_rates_1d_2d_3d() {
+        for lin in [Linearisation::Paper, Linearisation::Strict] {
+            pair_rates_match_full_rows::<1>(lin);
+            pair_rates_match_full_rows::<2>(lin);
+            pair_rates_match_full_rows::<3>(lin);
+        }
     }
 }

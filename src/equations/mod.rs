@@ -14,9 +14,24 @@ mod linear_acoustics;
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
 
 use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NeighborList, PairList};
 use crate::particles::Particles;
 use crate::scalar::Real;
+
+/// What a pair-based rate evaluation reads besides the particles: the kernel and `h`
+/// (m), the full neighbour list and the half [`PairList`] with its gradients, both for
+/// the current positions.
+#[derive(Debug)]
+pub struct PairContext<'a, T, const D: usize, K> {
+    /// The kernel.
+    pub kernel: &'a K,
+    /// Smoothing length (m).
+    pub h: T,
+    /// The full neighbour list (a Verlet list: a superset of the pairs in support).
+    pub neighbors: &'a NeighborList,
+    /// Every pair once, with $\nabla_i W_{ij}$ at the current positions.
+    pub pairs: &'a PairList<T, D>,
+}
 
 /// The rates of change of the acoustic fields.
 ///
@@ -72,4 +87,35 @@ pub trait AcousticEquations<T: Real, const D: usize> {
         neighbors: &NeighborList,
         out: &mut [[T; D]],
     ) -> u64;
+
+    /// The density rate from the half pair list (each pair once, gradients
+    /// precomputed), with `scratch` for per-particle values; the simulation driver
+    /// calls this one. It must give the same rates as
+    /// [`density_rate`](Self::density_rate) up to round-off and return the same count.
+    ///
+    /// The default ignores the pair list and calls `density_rate` (so equations that
+    /// do not override it measure separations in open space only).
+    fn density_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [T],
+    ) -> u64 {
+        let _ = scratch;
+        self.density_rate(context.kernel, context.h, particles, context.neighbors, out)
+    }
+
+    /// The velocity rate from the half pair list; see
+    /// [`density_rate_pairs`](Self::density_rate_pairs).
+    fn velocity_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [[T; D]],
+    ) -> u64 {
+        let _ = scratch;
+        self.velocity_rate(context.kernel, context.h, particles, context.neighbors, out)
+    }
 }

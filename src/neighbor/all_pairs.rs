@@ -1,7 +1,7 @@
 //! The all-pair (brute force) search.
 
-use super::{NeighborList, NeighborSearch};
-use crate::scalar::{norm_squared, sub, Real};
+use super::{Domain, NeighborList, NeighborSearch, Open};
+use crate::scalar::{norm_squared, Real};
 
 /// Tests every ordered pair of particles: `N (N - 1)` distance evaluations per search, so
 /// `O(N^2)` time and `O(N)` memory beyond the list.
@@ -14,15 +14,35 @@ pub struct AllPairs;
 
 impl<T: Real, const D: usize> NeighborSearch<T, D> for AllPairs {
     fn find(&mut self, positions: &[[T; D]], radius: T, list: &mut NeighborList) {
-        let radius_squared = radius * radius;
-        list.clear();
-        for (i, xi) in positions.iter().enumerate() {
-            for (j, xj) in positions.iter().enumerate() {
-                if i != j && norm_squared(&sub(xi, xj)) < radius_squared {
-                    list.push_neighbor(j as u32);
-                }
+        find_all_pairs(&Open, positions, radius, list);
+    }
+
+    fn find_in<B: Domain<T, D>>(
+        &mut self,
+        domain: &B,
+        positions: &[[T; D]],
+        radius: T,
+        list: &mut NeighborList,
+    ) {
+        find_all_pairs(domain, positions, radius, list);
+    }
+}
+
+/// Every ordered pair closer than `radius`, separations from `domain`.
+pub(super) fn find_all_pairs<T: Real, const D: usize, B: Domain<T, D>>(
+    domain: &B,
+    positions: &[[T; D]],
+    radius: T,
+    list: &mut NeighborList,
+) {
+    let radius_squared = radius * radius;
+    list.clear();
+    for (i, xi) in positions.iter().enumerate() {
+        for (j, xj) in positions.iter().enumerate() {
+            if i != j && norm_squared(&domain.xij(xi, xj)) < radius_squared {
+                list.push_neighbor(j as u32);
             }
-            list.end_row();
         }
+        list.end_row();
     }
 }

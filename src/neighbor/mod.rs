@@ -6,13 +6,21 @@
 //! the skin, and a scene whose particles do not move searches once.
 //!
 //! [`AllPairs`] is the paper's search and the oracle every faster search is tested
-//! against.
+//! against; [`CellList`] is the scalable one (cell-linked list, `O(N)` per build).
+//! Separations come from a [`Domain`]: [`Open`] space by default, or a [`PeriodicBox`].
+//! The rate loops read a [`PairList`]: every pair once, with its kernel gradient.
 
 mod all_pairs;
+mod cell_list;
+mod domain;
 mod neighbor_list;
+mod pair_list;
 
 pub use all_pairs::AllPairs;
+pub use cell_list::CellList;
+pub use domain::{Domain, Open, PeriodicBox};
 pub use neighbor_list::NeighborList;
+pub use pair_list::PairList;
 
 use crate::scalar::Real;
 
@@ -37,6 +45,26 @@ use crate::scalar::Real;
 /// assert_eq!(list.pair_count(), 2);
 /// ```
 pub trait NeighborSearch<T: Real, const D: usize> {
-    /// Rebuilds `list` for `positions` (m) and `radius` (m).
+    /// Rebuilds `list` for `positions` (m) and `radius` (m), in open space.
     fn find(&mut self, positions: &[[T; D]], radius: T, list: &mut NeighborList);
+
+    /// Rebuilds `list` with separations measured in `domain` (minimum image in a
+    /// periodic box). The caller keeps `radius` below half of every periodic length
+    /// ([`PeriodicBox::check_radius`]).
+    ///
+    /// The default calls [`find`](Self::find) in open space and tests every pair
+    /// (`O(N^2)`, like [`AllPairs`]) in a periodic box; scalable searches override it.
+    fn find_in<B: Domain<T, D>>(
+        &mut self,
+        domain: &B,
+        positions: &[[T; D]],
+        radius: T,
+        list: &mut NeighborList,
+    ) {
+        if domain.periodic_box().is_none() {
+            self.find(positions, radius, list);
+        } else {
+            all_pairs::find_all_pairs(domain, positions, radius, list);
+        }
+    }
 }
