@@ -79,6 +79,22 @@ impl<T: Real> LinearAcoustics<T> {
     }
 }
 
+/// Rates below this magnitude are returned as zero by the pair-based loops:
+/// `T::min_positive_value() / T::epsilon()`, about `1.0e-292` for `f64` and `9.9e-32` for
+/// `f32`.
+///
+/// Ahead of the wave the SPH precursor decays through the subnormal range, and every
+/// arithmetic operation on a subnormal costs a microcode assist (about a hundred times a
+/// normal one on current x86 cores): in the paper's base case that doubled the cost of
+/// the rate loops. Flushing rates this small keeps every field either zero or normal
+/// (`dt` times a flushed rate is still far above the subnormal range). The change to the
+/// answer is below `1e-292` in absolute terms, nearly 300 orders of magnitude below
+/// round-off on any acoustic field; the full-row methods do not flush.
+#[inline(always)]
+pub fn flush_threshold<T: Real>() -> T {
+    T::min_positive_value() / T::epsilon()
+}
+
 /// Dot product that starts from the first product instead of adding it to zero (the
 /// same value, except that `-0` stays `-0`; one dependent addition fewer per pair).
 #[inline(always)]
@@ -203,24 +219,43 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         let out = &mut out[..n];
         out.fill(T::zero());
         let pairs = context.pairs;
-        for i in 0..pairs.len() {
-            let (js, grads) = pairs.row(i);
-            if js.is_empty() {
+        assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let mut e = 0;
+        for i in 0..n {
+            let end = offsets[i + 1];
+            if e == end {
                 continue;
             }
             let (ui, vi) = (u[i], volume[i]);
             let mut sum_i = out[i];
-            for (&j, grad) in js.iter().zip(grads) {
-                let j = j as usize;
-                let s = dot_nonzero(&sub(&ui, &u[j]), grad);
-                sum_i = sum_i + volume[j] * s;
-                out[j] = out[j] + vi * s;
+            while e < end {
+                // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
+                // `PairList::build` guarantees every index is `< pairs.len() == n`, the
+                // length of `u`, `volume` and `out`.
+                let (j, grad, uj, vj) = unsafe {
+                    let j = *indices.get_unchecked(e) as usize;
+                    (
+                        j,
+                        grads.get_unchecked(e),
+                        u.get_unchecked(j),
+                        *volume.get_unchecked(j),
+                    )
+                };
+                let s = dot_nonzero(&sub(&ui, uj), grad);
+                sum_i = sum_i + vj * s;
+                // SAFETY: as above, `j < n`.
+                let out_j = unsafe { out.get_unchecked_mut(j) };
+                *out_j = *out_j + vi * s;
+                e += 1;
             }
             out[i] = sum_i;
         }
+        let tiny = flush_threshold::<T>();
         for k in 0..n {
-            out[k] = if role[k] == Role::Fluid {
-                self.density(drho[k]) * out[k]
+            let rate = self.density(drho[k]) * out[k];
+            out[k] = if role[k] == Role::Fluid && rate.abs() >= tiny {
+                rate
             } else {
                 T::zero()
             };
@@ -249,29 +284,51 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         let out = &mut out[..n];
         out.fill([T::zero(); D]);
         let pairs = context.pairs;
-        for i in 0..pairs.len() {
-            let (js, grads) = pairs.row(i);
-            if js.is_empty() {
+        assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let mut e = 0;
+        for i in 0..n {
+            let end = offsets[i + 1];
+            if e == end {
                 continue;
             }
             let (pi, mi) = (p_over_rho2[i], mass[i]);
             let mut acc_i = out[i];
-            for (&j, grad) in js.iter().zip(grads) {
-                let j = j as usize;
-                let pj = p_over_rho2[j];
-                let factor_i = mass[j] * (pi + pj);
+            while e < end {
+                // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
+                // `PairList::build` guarantees every index is `< pairs.len() == n`, the
+                // length of `p_over_rho2`, `mass` and `out`.
+                let (j, grad, pj, mj) = unsafe {
+                    let j = *indices.get_unchecked(e) as usize;
+                    (
+                        j,
+                        grads.get_unchecked(e),
+                        *p_over_rho2.get_unchecked(j),
+                        *mass.get_unchecked(j),
+                    )
+                };
+                let factor_i = mj * (pi + pj);
                 let factor_j = mi * (pj + pi);
-                let out_j = &mut out[j];
+                // SAFETY: as above, `j < n`.
+                let out_j = unsafe { out.get_unchecked_mut(j) };
                 for k in 0..D {
                     acc_i[k] = acc_i[k] - factor_i * grad[k];
                     out_j[k] = out_j[k] + factor_j * grad[k];
                 }
+                e += 1;
             }
             out[i] = acc_i;
         }
+        let tiny = flush_threshold::<T>();
         for k in 0..n {
             if role[k] != Role::Fluid {
                 out[k] = [T::zero(); D];
+            } else {
+                for v in out[k].iter_mut() {
+                    if v.abs() < tiny {
+                        *v = T::zero();
+                    }
+                }
             }
         }
         pairs.fluid_entries()

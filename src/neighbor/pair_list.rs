@@ -39,6 +39,7 @@ use crate::scalar::{dot, Real};
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairList<T, const D: usize> {
     offsets: Vec<usize>,
+    firsts: Vec<u32>,
     indices: Vec<u32>,
     gradients: Vec<[T; D]>,
     fluid_entries: u64,
@@ -55,6 +56,7 @@ impl<T: Real, const D: usize> PairList<T, D> {
     pub fn new() -> Self {
         Self {
             offsets: vec![0],
+            firsts: Vec::new(),
             indices: Vec::new(),
             gradients: Vec::new(),
             fluid_entries: 0,
@@ -64,12 +66,17 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// Rebuilds the half rows from a full list and the particle roles, keeping memory.
     /// The gradients are zero until [`update_gradients`](Self::update_gradients).
     ///
+    /// Every index it stores is below [`len`](Self::len) (the rate loops rely on it).
+    ///
     /// # Panics
-    /// If `role` is shorter than the list.
+    /// If `role` does not have one entry per row, or a row names a particle beyond the
+    /// last row.
     pub fn build(&mut self, full: &NeighborList, role: &[Role]) {
         let n = full.len();
+        assert_eq!(role.len(), n, "one role per neighbour-list row");
         self.offsets.clear();
         self.offsets.push(0);
+        self.firsts.clear();
         self.indices.clear();
         self.fluid_entries = 0;
         for i in 0..n {
@@ -81,7 +88,9 @@ impl<T: Real, const D: usize> PairList<T, D> {
             // Rows are ascending: the half row is a suffix.
             let start = row.partition_point(|&j| (j as usize) <= i);
             for &j in &row[start..] {
-                if fluid_i || role[j as usize] == Role::Fluid {
+                // Indexing `role` checks `j < n`.
+                if role[j as usize] == Role::Fluid || fluid_i {
+                    self.firsts.push(i as u32);
                     self.indices.push(j);
                 }
             }
@@ -94,22 +103,49 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// Evaluates $\nabla_i W_{ij}$ of every pair at positions `x` (m), with separations
     /// from `domain`. In 1D the gradient is `sign(xij) dW/dr`, the same value as
     /// [`Kernel::gradient`] without its division by `rij`.
+    ///
+    /// This is a map over the pairs with no reduction: on x86-64 CPUs with AVX2 it runs
+    /// a vectorised copy of the same loop (chosen at run time), which gives bitwise the
+    /// same gradients as the scalar one (no reassociation, no fused multiply-add).
+    ///
+    /// # Panics
+    /// If `x` does not have one position per row.
     pub fn update_gradients<K, B>(&mut self, kernel: &K, h: T, domain: &B, x: &[[T; D]])
     where
         K: Kernel<T, D>,
         B: Domain<T, D>,
     {
-        for i in 0..self.len() {
-            let (start, end) = (self.offsets[i], self.offsets[i + 1]);
-            let xi = x[i];
-            for (&j, grad) in self.indices[start..end]
-                .iter()
-                .zip(&mut self.gradients[start..end])
-            {
-                let xij = domain.xij(&xi, &x[j as usize]);
-                *grad = gradient(kernel, xij, h);
+        assert_eq!(x.len(), self.len(), "one position per pair-list row");
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2; the index invariant is as below.
+                unsafe {
+                    gradients_avx2(
+                        kernel,
+                        h,
+                        domain,
+                        x,
+                        &self.firsts,
+                        &self.indices,
+                        &mut self.gradients,
+                    )
+                };
+                return;
             }
         }
+        // SAFETY: `build` stores only indices `< len() == x.len()`.
+        unsafe {
+            gradients_flat(
+                kernel,
+                h,
+                domain,
+                x,
+                &self.firsts,
+                &self.indices,
+                &mut self.gradients,
+            )
+        };
     }
 
     /// Number of rows (particles).
@@ -161,6 +197,54 @@ impl<T: Real, const D: usize> PairList<T, D> {
     }
 }
 
+/// The gradient of every pair `(firsts[e], indices[e])`.
+///
+/// # Safety
+/// Every entry of `firsts` and `indices` must be `< x.len()`.
+#[inline(always)]
+unsafe fn gradients_flat<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    for ((g, &i), &j) in gradients.iter_mut().zip(firsts).zip(indices) {
+        // SAFETY: the caller guarantees both indices are in bounds.
+        let (xi, xj) = unsafe { (x.get_unchecked(i as usize), x.get_unchecked(j as usize)) };
+        *g = gradient(kernel, domain.xij(xi, xj), h);
+    }
+}
+
+/// [`gradients_flat`] compiled for AVX2.
+///
+/// # Safety
+/// As [`gradients_flat`], and the CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gradients_avx2<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    // SAFETY: forwarded from the caller.
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) }
+}
+
 /// $\nabla_i W_{ij}$ from the separation `xij`.
 #[inline(always)]
 fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, xij: [T; D], h: T) -> [T; D] {
@@ -168,14 +252,9 @@ fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, xij: [T; D], h
         // sqrt(x^2) == |x| exactly in IEEE arithmetic; the 1D gradient needs no division.
         let r = xij[0].abs();
         let dwdr = kernel.dw_dr(r, h);
+        // `dW/dr(0) = 0`, so the sign of a zero separation does not matter.
         let mut g = [T::zero(); D];
-        g[0] = if xij[0] > T::zero() {
-            dwdr
-        } else if xij[0] < T::zero() {
-            -dwdr
-        } else {
-            T::zero()
-        };
+        g[0] = dwdr * xij[0].signum();
         g
     } else {
         let rij = dot(&xij, &xij).sqrt();
