@@ -51,6 +51,7 @@ pub mod scalar;
 pub mod scene;
 pub mod simulation;
 pub mod source;
+pub mod trim;
 
 pub use analytic::PipeSolution;
 pub use equations::{AcousticEquations, LinearAcoustics, Linearisation, PairContext};
@@ -66,3 +67,4 @@ pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
+pub use trim::Trim;

@@ -27,6 +27,7 @@ use crate::neighbor::{AllPairs, Domain, NeighborList, NeighborSearch, Open, Pair
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
+use crate::trim::Trim;
 
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -209,6 +210,7 @@ pub struct Simulation<
 > {
     system: SphSystem<T, D, K, N, E, S, B>,
     integrator: I,
+    original_indices: Vec<usize>,
     t: T,
     dt: T,
     steps: u64,
@@ -255,6 +257,7 @@ pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S, B = Open> {
     t0: T,
     skin: Option<T>,
     check_interval: u64,
+    trim: Trim<T>,
 }
 
 impl<T: Real, const D: usize, E, S>
@@ -275,6 +278,7 @@ impl<T: Real, const D: usize, E, S>
             t0: T::zero(),
             skin: None,
             check_interval: 16,
+            trim: Trim::none(),
         }
     }
 }
@@ -298,6 +302,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            trim: self.trim,
         }
     }
 
@@ -319,6 +324,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            trim: self.trim,
         }
     }
 
@@ -340,6 +346,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            trim: self.trim,
         }
     }
 
@@ -363,6 +370,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             t0: self.t0,
             skin: self.skin,
             check_interval: self.check_interval,
+            trim: self.trim,
         }
     }
 
@@ -370,6 +378,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// list after every move.
     pub fn skin(mut self, skin: T) -> Self {
         self.skin = Some(skin);
+        self
+    }
+
+    /// Leaves out the particles `trim` names when the simulation is built (default:
+    /// none); [`Simulation::original_indices`] maps the kept particles to the input.
+    pub fn trim(mut self, trim: Trim<T>) -> Self {
+        self.trim = trim;
         self
     }
 
@@ -423,8 +438,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         if let Some(b) = self.domain.periodic_box() {
             b.check_radius(self.kernel.support_radius(self.h) + skin)?;
         }
+        let (particles, original_indices) = self.trim.apply(
+            self.particles,
+            self.kernel.support_radius(self.h) + skin,
+            &self.domain,
+        )?;
         let mut system = SphSystem {
-            particles: self.particles,
+            particles,
             kernel: self.kernel,
             h: self.h,
             search: self.search,
@@ -444,6 +464,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         Ok(Simulation {
             system,
             integrator: self.integrator,
+            original_indices,
             t: self.t0,
             dt: self.dt,
             steps: 0,
@@ -615,6 +636,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, 
     /// last rate evaluation).
     pub fn pairs(&self) -> &PairList<T, D> {
         &self.system.pairs
+    }
+
+    /// For each particle, its index in the particles the builder was given (the
+    /// identity unless the scene was trimmed).
+    pub fn original_indices(&self) -> &[usize] {
+        &self.original_indices
     }
 
     /// The domain separations are measured in.

@@ -69,7 +69,15 @@ impl<T: Real, const D: usize> Grid<T, D> {
         // Cells at least `radius` wide (and never narrower than a tiny fraction of the
         // extent, so that a zero radius still makes a finite grid).
         let max_cells = 4 * positions.len() + 64;
-        let mut width = radius;
+        // Cells slightly wider than the radius, so that rounding in the cell
+        // coordinates (a few ulps of `extent / width` cells) never puts two particles
+        // closer than `radius` two cells apart.
+        let mut cells_across = T::one();
+        for e in extent {
+            cells_across = cells_across.max(e / radius);
+        }
+        let mut width =
+            radius * (T::one() + T::of(8.0) * T::epsilon() * (cells_across + T::of(2.0)));
         for e in extent {
             width = width.max(e * T::of(1e-9));
         }
@@ -241,5 +249,124 @@ impl CellList {
             self.cell_start[l] = self.cell_start[l - 1];
         }
         self.cell_start[0] = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbor::AllPairs;
+    use proptest::prelude::*;
+
+    fn same_as_all_pairs<const D: usize, B: Domain<f64, D>>(
+        domain: &B,
+        x: &[[f64; D]],
+        radius: f64,
+    ) {
+        let (mut expected, mut found) = (NeighborList::new(), NeighborList::new());
+        AllPairs.find_in(domain, x, radius, &mut expected);
+        let mut search = CellList::new();
+        search.find_in(domain, x, radius, &mut found);
+        assert_eq!(expected, found, "D = {D}, radius = {radius}");
+        // Buffers are reused: a second build gives the same answer.
+        search.find_in(domain, x, radius, &mut found);
+        assert_eq!(expected, found);
+    }
+
+    fn points<const D: usize>(coords: &[f64]) -> Vec<[f64; D]> {
+        coords
+            .chunks_exact(D)
+            .map(|c| core::array::from_fn(|k| c[k]))
+            .collect()
+    }
+
+    /// A lattice of spacing `dx`, `per_axis` points along each axis, optionally jittered.
+    fn lattice<const D: usize>(per_axis: usize, dx: f64, jitter: &[f64]) -> Vec<[f64; D]> {
+        let total = per_axis.pow(D as u32);
+        (0..total)
+            .map(|m| {
+                core::array::from_fn(|k| {
+                    let index = (m / per_axis.pow(k as u32)) % per_axis;
+                    index as f64 * dx + jitter.get(m * D + k).copied().unwrap_or(0.0)
+                })
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn random_sets_match_the_oracle(
+            coords in prop::collection::vec(-1.0..1.0_f64, 0..600),
+            radius in 0.01..0.8_f64,
+        ) {
+            same_as_all_pairs::<1, _>(&Open, &points::<1>(&coords), radius);
+            same_as_all_pairs::<2, _>(&Open, &points::<2>(&coords), radius);
+            same_as_all_pairs::<3, _>(&Open, &points::<3>(&coords), radius);
+        }
+
+        #[test]
+        fn lattices_match_the_oracle(
+            per_axis in 1usize..9,
+            dx in 0.01..1.0_f64,
+            radius_over_dx in 0.5..3.5_f64,
+            jitter in prop::collection::vec(-1e-3..1e-3_f64, 0..800),
+        ) {
+            // Exact lattices put many pairs at exactly the radius for integer ratios.
+            for ratio in [radius_over_dx, radius_over_dx.round().max(1.0)] {
+                let radius = ratio * dx;
+                same_as_all_pairs::<1, _>(&Open, &lattice::<1>(per_axis * per_axis, dx, &[]), radius);
+                same_as_all_pairs::<2, _>(&Open, &lattice::<2>(per_axis, dx, &[]), radius);
+                same_as_all_pairs::<3, _>(&Open, &lattice::<3>(per_axis, dx, &[]), radius);
+                let jittered = jitter.iter().map(|j| j * dx).collect::<Vec<_>>();
+                same_as_all_pairs::<2, _>(&Open, &lattice::<2>(per_axis, dx, &jittered), radius);
+                same_as_all_pairs::<3, _>(&Open, &lattice::<3>(per_axis, dx, &jittered), radius);
+            }
+        }
+
+        #[test]
+        fn periodic_boxes_match_the_oracle(
+            coords in prop::collection::vec(-0.5..1.5_f64, 0..450),
+            length in 0.5..2.0_f64,
+            radius_fraction in 0.01..0.49_f64,
+            periodic_mask in 0u8..8,
+        ) {
+            let radius = radius_fraction * length;
+            let flags = |d: usize| -> Vec<bool> { (0..d).map(|k| periodic_mask & (1 << k) != 0 || d == 1).collect() };
+            let f = flags(1);
+            let b1 = PeriodicBox::new([0.0], [length], [f[0]]).unwrap();
+            same_as_all_pairs::<1, _>(&b1, &points::<1>(&coords), radius);
+            let f = flags(2);
+            let b2 = PeriodicBox::new([0.0; 2], [length, 1.1 * length], [f[0], f[1]]).unwrap();
+            same_as_all_pairs::<2, _>(&b2, &points::<2>(&coords), radius);
+            let f = flags(3);
+            let b3 = PeriodicBox::new([0.0; 3], [length; 3], [f[0], f[1], f[2]]).unwrap();
+            same_as_all_pairs::<3, _>(&b3, &points::<3>(&coords), radius);
+        }
+    }
+
+    #[test]
+    fn periodic_lattice_wraps_around() {
+        // 10 points on a ring of length 1: every point has two neighbours at 0.1.
+        let x = lattice::<1>(10, 0.1, &[]);
+        let ring = PeriodicBox::new([0.0], [1.0], [true]).unwrap();
+        let mut list = NeighborList::new();
+        CellList::new().find_in(&ring, &x, 0.15, &mut list);
+        assert_eq!(list.neighbors(0), &[1, 9]);
+        assert_eq!(list.neighbors(9), &[0, 8]);
+        assert_eq!(list.entry_count(), 20);
+        same_as_all_pairs::<1, _>(&ring, &x, 0.15);
+        // Two cells per axis (radius just under L/2) must not count neighbours twice.
+        same_as_all_pairs::<1, _>(&ring, &x, 0.45);
+    }
+
+    #[test]
+    fn sparse_and_degenerate_sets() {
+        same_as_all_pairs::<2, _>(&Open, &[[0.0, 0.0], [1e6, 0.0], [1e6, 0.5]], 1.0);
+        same_as_all_pairs::<3, _>(&Open, &[[0.25; 3]; 5], 0.1);
+        same_as_all_pairs::<1, _>(&Open, &[], 0.1);
+        same_as_all_pairs::<1, _>(&Open, &[[1.0]], 0.1);
+        same_as_all_pairs::<2, _>(&Open, &[[0.0, 0.0], [0.5, 0.0]], 0.0);
     }
 }
