@@ -23,7 +23,7 @@ use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::neighbor::{AllPairs, Domain, NeighborList, NeighborSearch, Open, PairList};
+use crate::neighbor::{AllPairs, Domain, MaybeSync, NeighborList, NeighborSearch, Open, PairList};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
@@ -91,9 +91,9 @@ struct SphSystem<T, const D: usize, K, N, E, S, B> {
 impl<T, const D: usize, K, N, E, S, B> SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
-    K: Kernel<T, D>,
+    K: Kernel<T, D> + MaybeSync,
     N: NeighborSearch<T, D>,
-    B: Domain<T, D>,
+    B: Domain<T, D> + MaybeSync,
 {
     fn rebuild_neighbors(&mut self) {
         let radius = self.kernel.support_radius(self.h) + self.skin;
@@ -123,11 +123,11 @@ where
 impl<T, const D: usize, K, N, E, S, B> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
-    K: Kernel<T, D>,
+    K: Kernel<T, D> + MaybeSync,
     N: NeighborSearch<T, D>,
     E: AcousticEquations<T, D>,
     S: Source<T, D>,
-    B: Domain<T, D>,
+    B: Domain<T, D> + MaybeSync,
 {
     fn particles(&self) -> &Particles<T, D> {
         &self.particles
@@ -405,12 +405,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// here).
     pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S, B>>
     where
-        K: Kernel<T, D>,
+        K: Kernel<T, D> + MaybeSync,
         N: NeighborSearch<T, D>,
         E: AcousticEquations<T, D>,
         I: Integrator<T, D>,
         S: Source<T, D>,
-        B: Domain<T, D>,
+        B: Domain<T, D> + MaybeSync,
     {
         positive("h", self.h.as_f64())?;
         positive("dt", self.dt.as_f64())?;
@@ -476,12 +476,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
 impl<T, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B>
 where
     T: Real,
-    K: Kernel<T, D>,
+    K: Kernel<T, D> + MaybeSync,
     N: NeighborSearch<T, D>,
     E: AcousticEquations<T, D>,
     I: Integrator<T, D>,
     S: Source<T, D>,
-    B: Domain<T, D>,
+    B: Domain<T, D> + MaybeSync,
 {
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {
@@ -647,5 +647,114 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, 
     /// The domain separations are measured in.
     pub fn domain(&self) -> &B {
         &self.system.domain
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbor::{CellList, PeriodicBox};
+    use crate::source::NoSource;
+    use crate::Linearisation;
+
+    /// A standing-wave perturbation on `cells` periods of `per_period` particles.
+    fn ring_particles(per_period: usize, periods: usize, dx: f64) -> Particles<f64, 1> {
+        let n = per_period * periods;
+        let x: Vec<[f64; 1]> = (0..n).map(|i| [i as f64 * dx]).collect();
+        let length = per_period as f64 * dx;
+        let drho = x
+            .iter()
+            .map(|x| 1e-4 * (2.0 * core::f64::consts::PI * x[0] / length).sin())
+            .collect();
+        Particles::new(x, vec![[0.0]; n], drho, vec![dx; n], vec![Role::Fluid; n]).unwrap()
+    }
+
+    /// A periodic ring evolves like the middle period of three copies in open space
+    /// (until the open ends' influence arrives), with either search.
+    #[test]
+    fn periodic_ring_equals_the_middle_of_an_open_row() {
+        let (per_period, dx) = (200, 0.01);
+        let h = 1.3 * dx;
+        let equations = LinearAcoustics::new(1.0, 340.0)
+            .unwrap()
+            .with_linearisation(Linearisation::Strict);
+        let dt = 0.1 * h / 340.0;
+        let steps = 20.0;
+        let ring = PeriodicBox::new([0.0], [per_period as f64 * dx], [true]).unwrap();
+        let mut open = SimulationBuilder::new(
+            ring_particles(per_period, 3, dx),
+            equations,
+            NoSource,
+            h,
+            dt,
+        )
+        .build()
+        .unwrap();
+        open.run(steps * dt).unwrap();
+        let mut periodic_all = SimulationBuilder::new(
+            ring_particles(per_period, 1, dx),
+            equations,
+            NoSource,
+            h,
+            dt,
+        )
+        .domain(ring)
+        .build()
+        .unwrap();
+        periodic_all.run(steps * dt).unwrap();
+        let mut periodic_cells = SimulationBuilder::new(
+            ring_particles(per_period, 1, dx),
+            equations,
+            NoSource,
+            h,
+            dt,
+        )
+        .search(CellList::new())
+        .domain(ring)
+        .build()
+        .unwrap();
+        periodic_cells.run(steps * dt).unwrap();
+        assert_eq!(periodic_all.neighbors(), periodic_cells.neighbors());
+        let scale = open
+            .particles()
+            .drho()
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 5e-5);
+        for i in 0..per_period {
+            let middle = open.particles().drho()[per_period + i];
+            for drho in [
+                periodic_all.particles().drho(),
+                periodic_cells.particles().drho(),
+            ] {
+                let d = (drho[i] - middle).abs();
+                assert!(d <= 1e-12 * scale, "particle {i}: {d:e}");
+            }
+        }
+        // The wrapped neighbours are there: particle 0 sees the last particles.
+        assert!(periodic_all
+            .neighbors()
+            .neighbors(0)
+            .contains(&(per_period as u32 - 1)));
+    }
+
+    #[test]
+    fn a_periodic_box_smaller_than_the_search_diameter_is_an_error() {
+        let dx = 0.01;
+        let equations = LinearAcoustics::new(1.0, 340.0).unwrap();
+        let tiny = PeriodicBox::new([0.0], [5.0 * dx], [true]).unwrap();
+        let built = SimulationBuilder::new(
+            ring_particles(5, 1, dx),
+            equations,
+            NoSource,
+            1.3 * dx,
+            1e-6,
+        )
+        .domain(tiny)
+        .build();
+        assert!(matches!(
+            built,
+            Err(Error::InvalidParameter { name: "radius", .. })
+        ));
     }
 }

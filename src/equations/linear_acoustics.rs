@@ -217,9 +217,14 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         scratch.extend((0..n).map(|k| mass[k] / self.density(drho[k])));
         let volume = &scratch[..n];
         let out = &mut out[..n];
-        out.fill(T::zero());
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        #[cfg(feature = "parallel")]
+        if use_parallel(pairs.pair_count()) {
+            parallel::density_rate(self, particles, pairs, volume, out);
+            return pairs.fluid_entries();
+        }
+        out.fill(T::zero());
         let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
         let mut e = 0;
         for i in 0..n {
@@ -282,9 +287,14 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         }));
         let p_over_rho2 = &scratch[..n];
         let out = &mut out[..n];
-        out.fill([T::zero(); D]);
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        #[cfg(feature = "parallel")]
+        if use_parallel(pairs.pair_count()) {
+            parallel::velocity_rate(particles, pairs, p_over_rho2, out);
+            return pairs.fluid_entries();
+        }
+        out.fill([T::zero(); D]);
         let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
         let mut e = 0;
         for i in 0..n {
@@ -332,6 +342,114 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
             }
         }
         pairs.fluid_entries()
+    }
+}
+
+#[cfg(all(test, feature = "parallel"))]
+thread_local! {
+    /// Lets a test run the serial loops on a large list, to compare them bitwise.
+    static FORCE_SERIAL: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
+}
+
+/// Whether a pair list of this length goes to the parallel loops.
+#[cfg(feature = "parallel")]
+#[inline]
+fn use_parallel(pair_count: usize) -> bool {
+    #[cfg(test)]
+    if FORCE_SERIAL.with(|f| f.get()) {
+        return false;
+    }
+    pair_count >= crate::neighbor::PARALLEL_MIN_PAIRS
+}
+
+/// The pair-based rates in parallel, one task per block of fluid rows.
+///
+/// Each fluid row is summed in full (its `k < i` partners, then its `j > i` partners,
+/// ascending) with exactly the terms, in exactly the order, that the serial scatter
+/// loop adds to it, so the result is bitwise the serial one whatever the number of
+/// threads.
+#[cfg(feature = "parallel")]
+mod parallel {
+    use super::{dot_nonzero, flush_threshold, LinearAcoustics};
+    use crate::neighbor::PairList;
+    use crate::particles::{Particles, Role};
+    use crate::scalar::{sub, Real};
+    use rayon::prelude::*;
+
+    const MIN_ROWS: usize = 256;
+
+    pub(super) fn density_rate<T: Real, const D: usize>(
+        eq: &LinearAcoustics<T>,
+        particles: &Particles<T, D>,
+        pairs: &PairList<T, D>,
+        volume: &[T],
+        out: &mut [T],
+    ) {
+        let (u, drho, role) = (particles.u(), particles.drho(), particles.role());
+        let (firsts, indices, grads) = (pairs.firsts(), pairs.indices(), pairs.gradients());
+        let tiny = flush_threshold::<T>();
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(MIN_ROWS)
+            .for_each(|(i, out_i)| {
+                if role[i] != Role::Fluid {
+                    *out_i = T::zero();
+                    return;
+                }
+                let mut sum = T::zero();
+                for &e in pairs.mirror_row(i) {
+                    let e = e as usize;
+                    let (f, j) = (firsts[e] as usize, indices[e] as usize);
+                    // The serial loop's expression for this pair, with `i` at either end.
+                    let s = dot_nonzero(&sub(&u[f], &u[j]), &grads[e]);
+                    let other = if f == i { j } else { f };
+                    sum = sum + volume[other] * s;
+                }
+                let rate = eq.density(drho[i]) * sum;
+                *out_i = if rate.abs() >= tiny { rate } else { T::zero() };
+            });
+    }
+
+    pub(super) fn velocity_rate<T: Real, const D: usize>(
+        particles: &Particles<T, D>,
+        pairs: &PairList<T, D>,
+        p_over_rho2: &[T],
+        out: &mut [[T; D]],
+    ) {
+        let (mass, role) = (particles.mass(), particles.role());
+        let (firsts, indices, grads) = (pairs.firsts(), pairs.indices(), pairs.gradients());
+        let tiny = flush_threshold::<T>();
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(MIN_ROWS)
+            .for_each(|(i, out_i)| {
+                let mut acc = [T::zero(); D];
+                if role[i] == Role::Fluid {
+                    let pi = p_over_rho2[i];
+                    for &e in pairs.mirror_row(i) {
+                        let e = e as usize;
+                        let (f, j) = (firsts[e] as usize, indices[e] as usize);
+                        let grad = &grads[e];
+                        if f == i {
+                            let factor = mass[j] * (pi + p_over_rho2[j]);
+                            for k in 0..D {
+                                acc[k] = acc[k] - factor * grad[k];
+                            }
+                        } else {
+                            let factor = mass[f] * (pi + p_over_rho2[f]);
+                            for k in 0..D {
+                                acc[k] = acc[k] + factor * grad[k];
+                            }
+                        }
+                    }
+                    for v in acc.iter_mut() {
+                        if v.abs() < tiny {
+                            *v = T::zero();
+                        }
+                    }
+                }
+                *out_i = acc;
+            });
     }
 }
 
@@ -420,6 +538,69 @@ mod tests {
                 assert_eq!(b[i], [0.0; D]);
             }
         }
+    }
+
+    /// Serial and parallel pair loops, on 1, 2 and 3 threads, agree bitwise; both agree
+    /// with the full rows to round-off. The list is long enough for the parallel path.
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn parallel_rates_are_bitwise_serial_on_any_thread_count() {
+        use crate::neighbor::CellList;
+        let eq = LinearAcoustics::new(1.2, 340.0).unwrap();
+        let particles = scene::<2>(12_000, 3);
+        let h = 0.006;
+        let mut full = NeighborList::new();
+        CellList::new().find(particles.x(), 2.1 * h, &mut full);
+        let mut pairs = PairList::new();
+        pairs.build(&full, particles.role());
+        assert!(pairs.pair_count() >= crate::neighbor::PARALLEL_MIN_PAIRS);
+        let n = particles.len();
+        let run = |threads: usize, serial: bool| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                FORCE_SERIAL.with(|f| f.set(serial));
+                let mut pairs = pairs.clone();
+                pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+                let context = PairContext {
+                    kernel: &CubicSpline,
+                    h,
+                    neighbors: &full,
+                    pairs: &pairs,
+                };
+                let mut scratch = Vec::new();
+                let (mut a, mut b) = (vec![0.0; n], vec![[0.0; 2]; n]);
+                eq.density_rate_pairs(&context, &particles, &mut scratch, &mut a);
+                eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut b);
+                FORCE_SERIAL.with(|f| f.set(false));
+                (a, b, pairs.gradients().to_vec())
+            })
+        };
+        let serial = run(1, true);
+        for threads in [1, 2, 3] {
+            let parallel = run(threads, false);
+            assert!(serial
+                .0
+                .iter()
+                .zip(&parallel.0)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(serial
+                .1
+                .iter()
+                .flatten()
+                .zip(parallel.1.iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(serial.2, parallel.2);
+        }
+        let mut reference = vec![0.0; n];
+        eq.density_rate(&CubicSpline, h, &particles, &full, &mut reference);
+        let scale = reference.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(reference
+            .iter()
+            .zip(&serial.0)
+            .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
     }
 
     #[test]

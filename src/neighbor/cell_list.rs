@@ -1,6 +1,6 @@
 //! The cell-linked list: a scalable search for D = 1, 2, 3.
 
-use super::{Domain, NeighborList, NeighborSearch, Open, PeriodicBox};
+use super::{Domain, MaybeSync, NeighborList, NeighborSearch, Open, PeriodicBox};
 use crate::scalar::{norm_squared, Real};
 
 /// Cell-linked-list search: particles are binned (counting sort) into cells at least
@@ -177,7 +177,7 @@ impl<T: Real, const D: usize> NeighborSearch<T, D> for CellList {
         self.find_in(&Open, positions, radius, list);
     }
 
-    fn find_in<B: Domain<T, D>>(
+    fn find_in<B: Domain<T, D> + MaybeSync>(
         &mut self,
         domain: &B,
         positions: &[[T; D]],
@@ -192,37 +192,95 @@ impl<T: Real, const D: usize> NeighborSearch<T, D> for CellList {
         let grid = Grid::new(positions, radius, domain.periodic_box());
         self.bin(&grid, positions);
         let radius_squared = radius * radius;
-        for (i, xi) in positions.iter().enumerate() {
-            let c = grid.coords(xi);
-            let mut adjacent = [([0usize; 3], 0usize); D];
-            for (k, a) in adjacent.iter_mut().enumerate() {
-                *a = grid.adjacent(c[k], k);
-            }
-            let combos: usize = adjacent.iter().map(|a| a.1).product();
-            for m in 0..combos {
-                let mut rest = m;
-                let mut cell = [0usize; D];
-                for k in 0..D {
-                    let (values, count) = adjacent[k];
-                    cell[k] = values[rest % count];
-                    rest /= count;
-                }
-                let l = grid.linear(&cell);
-                let (start, end) = (self.cell_start[l] as usize, self.cell_start[l + 1] as usize);
-                for &j in &self.sorted[start..end] {
-                    let j = j as usize;
-                    if j != i && norm_squared(&domain.xij(xi, &positions[j])) < radius_squared {
-                        list.push_neighbor(j as u32);
+        #[cfg(feature = "parallel")]
+        if n >= PARALLEL_MIN_PARTICLES {
+            use rayon::prelude::*;
+            // Blocks of rows built independently and joined in order: the same list as
+            // the serial loop, whatever the number of threads.
+            const BLOCK: usize = 2048;
+            let this = &*self;
+            let blocks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
+                .into_par_iter()
+                .map(|b| {
+                    let rows = b * BLOCK..((b + 1) * BLOCK).min(n);
+                    let mut lengths = Vec::with_capacity(rows.len());
+                    let mut indices = Vec::new();
+                    for i in rows {
+                        let before = indices.len();
+                        this.row(&grid, domain, positions, i, radius_squared, |j| {
+                            indices.push(j)
+                        });
+                        indices[before..].sort_unstable();
+                        lengths.push(indices.len() - before);
                     }
+                    (lengths, indices)
+                })
+                .collect();
+            for (lengths, indices) in blocks {
+                let mut start = 0;
+                for len in lengths {
+                    for &j in &indices[start..start + len] {
+                        list.push_neighbor(j);
+                    }
+                    list.end_row();
+                    start += len;
                 }
             }
+            return;
+        }
+        for i in 0..n {
+            self.row(&grid, domain, positions, i, radius_squared, |j| {
+                list.push_neighbor(j)
+            });
             list.end_row();
         }
         list.sort_rows();
     }
 }
 
+/// Lists of at least this many particles are searched in parallel (`parallel` feature).
+#[cfg(feature = "parallel")]
+pub const PARALLEL_MIN_PARTICLES: usize = 1 << 13;
+
 impl CellList {
+    /// Calls `push` with every neighbour of particle `i` (in cell order, not sorted).
+    #[inline]
+    fn row<T: Real, const D: usize, B: Domain<T, D>>(
+        &self,
+        grid: &Grid<T, D>,
+        domain: &B,
+        positions: &[[T; D]],
+        i: usize,
+        radius_squared: T,
+        mut push: impl FnMut(u32),
+    ) {
+        let xi = &positions[i];
+        let c = grid.coords(xi);
+        let mut adjacent = [([0usize; 3], 0usize); D];
+        for (k, a) in adjacent.iter_mut().enumerate() {
+            *a = grid.adjacent(c[k], k);
+        }
+        let combos: usize = adjacent.iter().map(|a| a.1).product();
+        for m in 0..combos {
+            let mut rest = m;
+            let mut cell = [0usize; D];
+            for k in 0..D {
+                let (values, count) = adjacent[k];
+                cell[k] = values[rest % count];
+                rest /= count;
+            }
+            let l = grid.linear(&cell);
+            let (start, end) = (self.cell_start[l] as usize, self.cell_start[l + 1] as usize);
+            for &j in &self.sorted[start..end] {
+                if j as usize != i
+                    && norm_squared(&domain.xij(xi, &positions[j as usize])) < radius_squared
+                {
+                    push(j);
+                }
+            }
+        }
+    }
+
     /// Counting sort of the particles by cell (stable: ascending index within a cell).
     fn bin<T: Real, const D: usize>(&mut self, grid: &Grid<T, D>, positions: &[[T; D]]) {
         let cells = grid.cells();
@@ -258,7 +316,7 @@ mod tests {
     use crate::neighbor::AllPairs;
     use proptest::prelude::*;
 
-    fn same_as_all_pairs<const D: usize, B: Domain<f64, D>>(
+    fn same_as_all_pairs<const D: usize, B: Domain<f64, D> + MaybeSync>(
         domain: &B,
         x: &[[f64; D]],
         radius: f64,
@@ -344,6 +402,23 @@ mod tests {
             let b3 = PeriodicBox::new([0.0; 3], [length; 3], [f[0], f[1], f[2]]).unwrap();
             same_as_all_pairs::<3, _>(&b3, &points::<3>(&coords), radius);
         }
+    }
+
+    /// Large enough for the parallel search (with the `parallel` feature), in a
+    /// periodic box and in open space.
+    #[test]
+    fn large_sets_match_the_oracle() {
+        let mut state = 1u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x: Vec<[f64; 2]> = (0..9000).map(|_| [next(), next()]).collect();
+        same_as_all_pairs::<2, _>(&Open, &x, 0.02);
+        let b = PeriodicBox::new([0.0; 2], [1.0; 2], [true, false]).unwrap();
+        same_as_all_pairs::<2, _>(&b, &x, 0.02);
     }
 
     #[test]

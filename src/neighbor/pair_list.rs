@@ -1,6 +1,6 @@
 //! Half neighbour lists with the kernel gradient of every pair: what the rate loops read.
 
-use super::{Domain, NeighborList};
+use super::{Domain, MaybeSync, NeighborList};
 use crate::kernel::Kernel;
 use crate::particles::Role;
 use crate::scalar::{dot, Real};
@@ -43,7 +43,17 @@ pub struct PairList<T, const D: usize> {
     indices: Vec<u32>,
     gradients: Vec<[T; D]>,
     fluid_entries: u64,
+    /// Full rows of the fluid particles as pair numbers (parallel feature): row `i` is
+    /// `mirror[mirror_offsets[i]..mirror_offsets[i + 1]]`, neighbours ascending.
+    #[cfg(feature = "parallel")]
+    mirror_offsets: Vec<usize>,
+    #[cfg(feature = "parallel")]
+    mirror: Vec<u32>,
 }
+
+/// Pair lists at least this long are processed in parallel (`parallel` feature).
+#[cfg(feature = "parallel")]
+pub const PARALLEL_MIN_PAIRS: usize = 1 << 14;
 
 impl<T: Real, const D: usize> Default for PairList<T, D> {
     fn default() -> Self {
@@ -60,6 +70,10 @@ impl<T: Real, const D: usize> PairList<T, D> {
             indices: Vec::new(),
             gradients: Vec::new(),
             fluid_entries: 0,
+            #[cfg(feature = "parallel")]
+            mirror_offsets: vec![0],
+            #[cfg(feature = "parallel")]
+            mirror: Vec::new(),
         }
     }
 
@@ -98,6 +112,55 @@ impl<T: Real, const D: usize> PairList<T, D> {
         }
         self.gradients.clear();
         self.gradients.resize(self.indices.len(), [T::zero(); D]);
+        #[cfg(feature = "parallel")]
+        self.build_mirror(role);
+    }
+
+    /// The fluid rows in full, as pair numbers: counting sort of the pairs by both
+    /// ends. Filling in pair order gives each row its `k < i` partners (pairs `(k, i)`,
+    /// ascending `k`) before its `j > i` partners (pairs `(i, j)`, ascending `j`).
+    #[cfg(feature = "parallel")]
+    fn build_mirror(&mut self, role: &[Role]) {
+        let n = self.len();
+        let fluid = |i: usize| role[i] == Role::Fluid;
+        self.mirror_offsets.clear();
+        self.mirror_offsets.resize(n + 1, 0);
+        for (&i, &j) in self.firsts.iter().zip(&self.indices) {
+            if fluid(i as usize) {
+                self.mirror_offsets[i as usize + 1] += 1;
+            }
+            if fluid(j as usize) {
+                self.mirror_offsets[j as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            self.mirror_offsets[i + 1] += self.mirror_offsets[i];
+        }
+        self.mirror.clear();
+        self.mirror.resize(self.mirror_offsets[n], 0);
+        let mut cursor = self.mirror_offsets.clone();
+        for (e, (&i, &j)) in self.firsts.iter().zip(&self.indices).enumerate() {
+            for end in [j as usize, i as usize] {
+                if fluid(end) {
+                    self.mirror[cursor[end]] = e as u32;
+                    cursor[end] += 1;
+                }
+            }
+        }
+    }
+
+    /// The full row of particle `i` as pair numbers, neighbours ascending; empty for
+    /// driven particles (`parallel` feature). Pair `e` joins `firsts()[e]` and
+    /// `indices()[e]`; its gradient is $\nabla W$ at the first of the two.
+    #[cfg(feature = "parallel")]
+    #[inline(always)]
+    pub fn mirror_row(&self, i: usize) -> &[u32] {
+        &self.mirror[self.mirror_offsets[i]..self.mirror_offsets[i + 1]]
+    }
+
+    /// The first particle of every pair, in pair order.
+    pub fn firsts(&self) -> &[u32] {
+        &self.firsts
     }
 
     /// Evaluates $\nabla_i W_{ij}$ of every pair at positions `x` (m), with separations
@@ -112,31 +175,27 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// If `x` does not have one position per row.
     pub fn update_gradients<K, B>(&mut self, kernel: &K, h: T, domain: &B, x: &[[T; D]])
     where
-        K: Kernel<T, D>,
-        B: Domain<T, D>,
+        K: Kernel<T, D> + MaybeSync,
+        B: Domain<T, D> + MaybeSync,
     {
         assert_eq!(x.len(), self.len(), "one position per pair-list row");
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2; the index invariant is as below.
-                unsafe {
-                    gradients_avx2(
-                        kernel,
-                        h,
-                        domain,
-                        x,
-                        &self.firsts,
-                        &self.indices,
-                        &mut self.gradients,
-                    )
-                };
-                return;
-            }
+        #[cfg(feature = "parallel")]
+        if self.indices.len() >= PARALLEL_MIN_PAIRS {
+            use rayon::prelude::*;
+            const CHUNK: usize = 4096;
+            self.gradients
+                .par_chunks_mut(CHUNK)
+                .zip(self.firsts.par_chunks(CHUNK))
+                .zip(self.indices.par_chunks(CHUNK))
+                .for_each(|((g, f), j)| {
+                    // SAFETY: as below, on matching chunks of the three arrays.
+                    unsafe { gradients_dispatch(kernel, h, domain, x, f, j, g) }
+                });
+            return;
         }
         // SAFETY: `build` stores only indices `< len() == x.len()`.
         unsafe {
-            gradients_flat(
+            gradients_dispatch(
                 kernel,
                 h,
                 domain,
@@ -195,6 +254,36 @@ impl<T: Real, const D: usize> PairList<T, D> {
     pub fn gradients(&self) -> &[[T; D]] {
         &self.gradients
     }
+}
+
+/// [`gradients_flat`], through the AVX2 copy where the CPU has it.
+///
+/// # Safety
+/// As [`gradients_flat`].
+#[inline(always)]
+unsafe fn gradients_dispatch<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2; the rest is forwarded from the caller.
+            unsafe { gradients_avx2(kernel, h, domain, x, firsts, indices, gradients) };
+            return;
+        }
+    }
+    // SAFETY: forwarded from the caller.
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) };
 }
 
 /// The gradient of every pair `(firsts[e], indices[e])`.

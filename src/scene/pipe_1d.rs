@@ -6,7 +6,7 @@ use crate::error::{finite, positive, Error, Result};
 use crate::integrator::{Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
 use crate::metrics::ErrorNorms;
-use crate::neighbor::{AllPairs, NeighborSearch};
+use crate::neighbor::{AllPairs, MaybeSync, NeighborSearch};
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{Simulation, SimulationBuilder};
@@ -191,7 +191,7 @@ impl Pipe1d {
     ) -> Result<PipeSimulation<T, K, N, I>>
     where
         T: Real,
-        K: Kernel<T, 1>,
+        K: Kernel<T, 1> + MaybeSync,
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
@@ -223,7 +223,7 @@ impl Pipe1d {
     pub fn errors<T, K, N, I>(&self, sim: &PipeSimulation<T, K, N, I>) -> ErrorNorms
     where
         T: Real,
-        K: Kernel<T, 1>,
+        K: Kernel<T, 1> + MaybeSync,
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
