@@ -1,0 +1,290 @@
+//! Cost against problem size: time per step, pair interactions per second and time per
+//! particle per step for growing N in 1D, 2D and 3D, for each neighbour search.
+//!
+//! ```text
+//! cargo run --release --example scaling                          # serial
+//! cargo run --release --features parallel --example scaling -- --out out/scaling-par
+//! cargo run --release --example scaling -- --max-n 100000 --dims 2,3
+//! ```
+//!
+//! The scene is a lattice of fluid particles (spacing 1 cm; h = 3.25 dx in 1D as in the
+//! paper, 1.3 dx in 2D and 3D) carrying a standing wave (`drho = A sin(k x)`), advanced
+//! with the default leap-frog and the paper's linearisation (particles move, so the
+//! gradients are recomputed every step; the Verlet list is rebuilt when needed and its
+//! cost is included). Writes `scaling.csv` and `scaling.png` (log-log) into the output
+//! folder and ends with a `key=value` summary line.
+
+mod common;
+
+use clap::Parser;
+use common::plot::{Mark, Plot, Series};
+use sph_acoustics::{
+    AllPairs, CellList, LinearAcoustics, MaybeSync, NeighborSearch, NoSource, Particles, Role,
+    SimulationBuilder,
+};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Measures the cost per step against N.
+#[derive(Debug, Parser)]
+#[command(about, long_about = None)]
+struct Args {
+    /// Largest number of particles.
+    #[arg(long, default_value_t = 1_000_000)]
+    max_n: usize,
+    /// Largest N for the all-pair search (its builds cost N^2).
+    #[arg(long, default_value_t = 20_000)]
+    max_n_all_pairs: usize,
+    /// Dimensions to run, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
+    dims: Vec<usize>,
+    /// Target measuring time per case (s); at least 3 steps are timed.
+    #[arg(long, default_value_t = 0.4)]
+    seconds: f64,
+    /// Output folder for scaling.csv and scaling.png.
+    #[arg(long, default_value = "out/scaling")]
+    out: PathBuf,
+}
+
+/// One measured case.
+struct Row {
+    dim: usize,
+    search: &'static str,
+    n: usize,
+    pairs: usize,
+    steps: u64,
+    build_s: f64,
+    step_s: f64,
+    interactions_per_s: f64,
+    ns_per_particle_step: f64,
+}
+
+/// A lattice of about `n` particles in `D` dimensions with a standing wave.
+fn lattice<const D: usize>(n: usize, dx: f64) -> Particles<f64, D> {
+    let side = (n as f64).powf(1.0 / D as f64).round().max(1.0) as usize;
+    let total = side.pow(D as u32);
+    let length = side as f64 * dx;
+    let x: Vec<[f64; D]> = (0..total)
+        .map(|m| core::array::from_fn(|k| ((m / side.pow(k as u32)) % side) as f64 * dx))
+        .collect();
+    let k = 2.0 * std::f64::consts::PI / length;
+    let drho = x.iter().map(|x| 1e-4 * (k * x[0]).sin() + 5e-5).collect();
+    Particles::new(
+        x,
+        vec![[0.0; D]; total],
+        drho,
+        vec![dx.powi(D as i32); total],
+        vec![Role::Fluid; total],
+    )
+    .expect("a valid lattice")
+}
+
+fn measure<const D: usize, N>(search: N, name: &'static str, n: usize, seconds: f64) -> Row
+where
+    N: NeighborSearch<f64, D> + MaybeSync,
+{
+    let dx = 0.01;
+    let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
+    let c0 = 340.0;
+    let dt = 0.05 * h / c0;
+    let particles = lattice::<D>(n, dx);
+    let n = particles.len();
+    let equations = LinearAcoustics::new(1.0, c0).expect("valid equations");
+    let start = Instant::now();
+    let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, dt)
+        .search(search)
+        .build()
+        .expect("a valid scene");
+    let build_s = start.elapsed().as_secs_f64();
+    // Warm-up: the first step also evaluates the initial velocity rate.
+    sim.run(sim.t() + 2.0 * dt).expect("a stable run");
+    let probe = Instant::now();
+    sim.run(sim.t() + dt).expect("a stable run");
+    let one = probe.elapsed().as_secs_f64().max(1e-9);
+    let steps = ((seconds / one).ceil() as u64).clamp(3, 2000);
+    let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
+    let wall = stats.wall_s();
+    Row {
+        dim: D,
+        search: name,
+        n,
+        pairs: sim.pairs().pair_count(),
+        steps: stats.steps,
+        build_s,
+        step_s: wall / stats.steps as f64,
+        interactions_per_s: stats.interactions as f64 / wall,
+        ns_per_particle_step: wall / stats.steps as f64 / n as f64 * 1e9,
+    }
+}
+
+fn sizes(max_n: usize) -> Vec<usize> {
+    [1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000]
+        .into_iter()
+        .filter(|&n| n <= max_n)
+        .collect()
+}
+
+fn run_dim<const D: usize>(args: &Args, rows: &mut Vec<Row>) {
+    for n in sizes(args.max_n) {
+        let row = measure::<D, _>(CellList::new(), "cell", n, args.seconds);
+        report(&row);
+        rows.push(row);
+        if n <= args.max_n_all_pairs {
+            let row = measure::<D, _>(AllPairs, "all", n, args.seconds);
+            report(&row);
+            rows.push(row);
+        }
+    }
+}
+
+fn report(r: &Row) {
+    println!(
+        "D={} search={:<4} N={:>8} pairs={:>9} steps={:>5} build_s={:.4} step_s={:.3e} \
+         interactions_per_s={:.3e} ns_per_particle_step={:.2}",
+        r.dim,
+        r.search,
+        r.n,
+        r.pairs,
+        r.steps,
+        r.build_s,
+        r.step_s,
+        r.interactions_per_s,
+        r.ns_per_particle_step
+    );
+}
+
+fn write_outputs(
+    args: &Args,
+    rows: &[Row],
+    threads: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let dir = common::out_dir(&args.out)?;
+    let csv = dir.join("scaling.csv");
+    common::write_csv(
+        &csv,
+        &[
+            "dim",
+            "search_cell1_all0",
+            "threads",
+            "n",
+            "pairs",
+            "steps",
+            "build_s",
+            "step_s",
+            "interactions_per_s",
+            "ns_per_particle_step",
+        ],
+        rows.iter().map(|r| {
+            vec![
+                r.dim as f64,
+                if r.search == "cell" { 1.0 } else { 0.0 },
+                threads as f64,
+                r.n as f64,
+                r.pairs as f64,
+                r.steps as f64,
+                r.build_s,
+                r.step_s,
+                r.interactions_per_s,
+                r.ns_per_particle_step,
+            ]
+        }),
+    )?;
+    let mut plot = Plot::new(
+        format!("Time per particle per step ({threads} thread(s))"),
+        "particles N",
+        "time per particle per step (ns)",
+    )
+    .log_log();
+    for dim in [1, 2, 3] {
+        for search in ["cell", "all"] {
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.dim == dim && r.search == search)
+                .map(|r| (r.n as f64, r.ns_per_particle_step))
+                .collect();
+            if !points.is_empty() {
+                let label = format!(
+                    "{dim}D, {}",
+                    if search == "cell" {
+                        "cell list"
+                    } else {
+                        "all pairs"
+                    }
+                );
+                let mark = if search == "cell" {
+                    Mark::LinePoints
+                } else {
+                    Mark::Dashed
+                };
+                plot = plot.with(Series::new(label, points, mark));
+            }
+        }
+    }
+    let png = dir.join("scaling.png");
+    plot.write_png(&png, 1000, 650)?;
+    println!("wrote {} and {}", csv.display(), png.display());
+    Ok(())
+}
+
+/// Largest over smallest time per particle per step for the cell list between 1e4 and
+/// 1e6 particles in dimension `dim` (NaN when fewer than two sizes ran).
+fn spread(rows: &[Row], dim: usize) -> f64 {
+    let t: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.dim == dim && r.search == "cell" && r.n >= 9_000)
+        .map(|r| r.ns_per_particle_step)
+        .collect();
+    if t.len() < 2 {
+        return f64::NAN;
+    }
+    let max = t.iter().cloned().fold(f64::MIN, f64::max);
+    let min = t.iter().cloned().fold(f64::MAX, f64::min);
+    max / min
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let start = Instant::now();
+    let threads = if cfg!(feature = "parallel") {
+        std::env::var("RAYON_NUM_THREADS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    } else {
+        1
+    };
+    let mut rows = Vec::new();
+    for &dim in &args.dims {
+        match dim {
+            1 => run_dim::<1>(&args, &mut rows),
+            2 => run_dim::<2>(&args, &mut rows),
+            3 => run_dim::<3>(&args, &mut rows),
+            other => {
+                eprintln!("error: dimension {other} is not 1, 2 or 3");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if let Err(e) = write_outputs(&args, &rows, threads) {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    let best_1d = rows
+        .iter()
+        .filter(|r| r.dim == 1)
+        .map(|r| r.interactions_per_s)
+        .fold(0.0, f64::max);
+    println!(
+        "{}",
+        common::summary_line(&[
+            ("threads", threads.to_string()),
+            ("cases", rows.len().to_string()),
+            ("best_1d_interactions_per_s", common::sci(best_1d)),
+            ("spread_2d", format!("{:.3}", spread(&rows, 2))),
+            ("spread_3d", format!("{:.3}", spread(&rows, 3))),
+            ("wall_s", format!("{:.2}", start.elapsed().as_secs_f64())),
+        ])
+    );
+    ExitCode::SUCCESS
+}
