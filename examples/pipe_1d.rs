@@ -14,21 +14,11 @@ mod common;
 
 use clap::{Parser, ValueEnum};
 use common::plot::{Mark, Plot, Series};
-use sph_acoustics::{
-    AllPairs, CubicSpline, Integrator, LeapFrog, Linearisation, Pipe1d, PredictorCorrector, Role,
-};
+use common::schemes::{CorrectionName, IntegratorName, KernelName, Scheme, SchemeVisitor};
+use sph_acoustics::{AcousticEquations, AllPairs, Integrator, Kernel, Linearisation, Pipe1d, Role};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
-
-/// Time integrators offered on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum IntegratorName {
-    /// Symplectic kick-drift-kick leap-frog (default).
-    LeapFrog,
-    /// Liu & Liu predictor-corrector leap-frog.
-    PredictorCorrector,
-}
 
 /// Density factors of the equations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -44,26 +34,32 @@ enum LinearisationName {
 #[command(about, long_about = None)]
 struct Args {
     /// Particle spacing dx (m).
-    #[arg(long, default_value_t = 0.04)]
+    #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
     dx: f64,
     /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 3.25)]
+    #[arg(long, default_value_t = 3.25, allow_negative_numbers = true)]
     h_ratio: f64,
     /// Courant number C = c0 dt / h.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     courant: f64,
     /// Angular frequency w (rad/s).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
     omega: f64,
     /// Pressure amplitude pA (Pa).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
     amplitude: f64,
     /// End time (s).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     t_end: f64,
     /// Time integrator.
     #[arg(long, value_enum, default_value_t = IntegratorName::LeapFrog)]
     integrator: IntegratorName,
+    /// Smoothing kernel.
+    #[arg(long, value_enum, default_value_t = KernelName::Cubic)]
+    kernel: KernelName,
+    /// Correction of the SPH operators.
+    #[arg(long, value_enum, default_value_t = CorrectionName::None)]
+    correction: CorrectionName,
     /// Density factors of the equations.
     #[arg(long, value_enum, default_value_t = LinearisationName::Paper)]
     linearisation: LinearisationName,
@@ -83,9 +79,34 @@ struct Outcome {
     wall_s: f64,
 }
 
-fn run<I: Integrator<f64, 1>>(pipe: &Pipe1d, integrator: I) -> sph_acoustics::Result<Outcome> {
+/// Runs the pipe with whatever parts the command line chose.
+struct RunPipe<'a>(&'a Pipe1d);
+
+impl SchemeVisitor for RunPipe<'_> {
+    type Output = sph_acoustics::Result<Outcome>;
+    fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
+    where
+        K: Kernel<f64, 1> + Copy,
+        E: AcousticEquations<f64, 1>,
+        I: Integrator<f64, 1>,
+    {
+        run(self.0, kernel, equations, integrator)
+    }
+}
+
+fn run<K, E, I>(
+    pipe: &Pipe1d,
+    kernel: K,
+    equations: E,
+    integrator: I,
+) -> sph_acoustics::Result<Outcome>
+where
+    K: Kernel<f64, 1>,
+    E: AcousticEquations<f64, 1>,
+    I: Integrator<f64, 1>,
+{
     let start = Instant::now();
-    let mut sim = pipe.build_with(CubicSpline, AllPairs, integrator)?;
+    let mut sim = pipe.build_with_equations(kernel, AllPairs, equations, integrator)?;
     let stats = sim.run(pipe.t_end)?;
     let wall_s = start.elapsed().as_secs_f64();
     let errors = pipe.errors(&sim);
@@ -171,10 +192,15 @@ fn main() -> ExitCode {
         },
         ..Pipe1d::table1()
     };
-    let outcome = match args.integrator {
-        IntegratorName::LeapFrog => run(&pipe, LeapFrog::new()),
-        IntegratorName::PredictorCorrector => run(&pipe, PredictorCorrector::new()),
+    let scheme = Scheme {
+        kernel: args.kernel,
+        correction: args.correction,
+        integrator: args.integrator,
+        linearisation: pipe.linearisation,
     };
+    let outcome = scheme
+        .dispatch(pipe.rho0, pipe.c0, RunPipe(&pipe))
+        .and_then(|r| r);
     let outcome = match outcome {
         Ok(outcome) => outcome,
         Err(e) => {

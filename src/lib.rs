@@ -54,10 +54,12 @@ pub mod source;
 pub mod trim;
 
 pub use analytic::PipeSolution;
-pub use equations::{AcousticEquations, LinearAcoustics, Linearisation, PairContext};
+pub use equations::{
+    AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation, PairContext,
+};
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
-pub use kernel::{CubicSpline, Kernel};
+pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
 pub use neighbor::{
     AllPairs, CellList, Domain, MaybeSync, NeighborList, NeighborSearch, Open, PairList,
@@ -69,3 +71,7 @@ pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use trim::Trim;
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
