@@ -62,8 +62,7 @@ pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
 pub use neighbor::{
-    AllPairs, CellList, Domain, MaybeSync, NeighborList, NeighborSearch, Open, PairList,
-    PeriodicBox,
+    AllPairs, CellList, Domain, NeighborList, NeighborSearch, Open, PairList, PeriodicBox,
 };
 pub use particles::{FieldsMut, Particles, Role};
 pub use scalar::Real;

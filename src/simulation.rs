@@ -23,7 +23,7 @@ use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::neighbor::{AllPairs, Domain, MaybeSync, NeighborList, NeighborSearch, Open, PairList};
+use crate::neighbor::{AllPairs, Domain, NeighborList, NeighborSearch, Open, PairList};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
@@ -91,9 +91,9 @@ struct SphSystem<T, const D: usize, K, N, E, S, B> {
 impl<T, const D: usize, K, N, E, S, B> SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
-    K: Kernel<T, D> + MaybeSync,
+    K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
-    B: Domain<T, D> + MaybeSync,
+    B: Domain<T, D>,
 {
     fn rebuild_neighbors(&mut self) {
         let radius = self.kernel.support_radius(self.h) + self.skin;
@@ -123,11 +123,11 @@ where
 impl<T, const D: usize, K, N, E, S, B> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
-    K: Kernel<T, D> + MaybeSync,
+    K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
     E: AcousticEquations<T, D>,
     S: Source<T, D>,
-    B: Domain<T, D> + MaybeSync,
+    B: Domain<T, D>,
 {
     fn particles(&self) -> &Particles<T, D> {
         &self.particles
@@ -405,12 +405,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// here).
     pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S, B>>
     where
-        K: Kernel<T, D> + MaybeSync,
+        K: Kernel<T, D>,
         N: NeighborSearch<T, D>,
         E: AcousticEquations<T, D>,
         I: Integrator<T, D>,
         S: Source<T, D>,
-        B: Domain<T, D> + MaybeSync,
+        B: Domain<T, D>,
     {
         positive("h", self.h.as_f64())?;
         positive("dt", self.dt.as_f64())?;
@@ -476,12 +476,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
 impl<T, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B>
 where
     T: Real,
-    K: Kernel<T, D> + MaybeSync,
+    K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
     E: AcousticEquations<T, D>,
     I: Integrator<T, D>,
     S: Source<T, D>,
-    B: Domain<T, D> + MaybeSync,
+    B: Domain<T, D>,
 {
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {

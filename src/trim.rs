@@ -16,7 +16,7 @@
 //! particles back to the input.
 
 use crate::error::{Error, Result};
-use crate::neighbor::{CellList, Domain, MaybeSync, NeighborList, NeighborSearch};
+use crate::neighbor::{CellList, Domain, NeighborList, NeighborSearch};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, Real};
 
@@ -74,7 +74,7 @@ impl<T: Real> Trim<T> {
     ///
     /// Costs `O(N N_driven)` for the reach rule and one cell-list search for the driven
     /// rule.
-    pub fn apply<const D: usize, B: Domain<T, D> + MaybeSync>(
+    pub fn apply<const D: usize, B: Domain<T, D>>(
         &self,
         particles: Particles<T, D>,
         radius: T,

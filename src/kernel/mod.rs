@@ -27,7 +27,8 @@ use crate::scalar::Real;
 ///
 /// Implementations precompute their constants; the methods take the smoothing length `h`
 /// (m) and the distance `r` (m), and return `W` in m^-D and `dW/dr` in m^-(D+1).
-/// `value` and `dw_dr` must be zero for `r >= support_radius(h)`.
+/// `value` and `dw_dr` must be zero for `r >= support_radius(h)`. Kernels are `Sync`
+/// (shared between threads by the `parallel` feature); any plain-data kernel is.
 ///
 /// # Example: a user-defined kernel, run through the crate's checker
 ///
@@ -52,7 +53,7 @@ use crate::scalar::Real;
 /// assert!((checks::normalisation::<f64, 1, _>(&Hat, h) - 1.0).abs() < 1e-9);
 /// assert!(checks::check_all::<f64, 1, _>(&Hat, h, &[[0.05], [0.13]]).is_ok());
 /// ```
-pub trait Kernel<T: Real, const D: usize> {
+pub trait Kernel<T: Real, const D: usize>: Sync {
     /// Radius beyond which the kernel is zero (m), for example `2h` for the cubic spline.
     fn support_radius(&self, h: T) -> T;
 

@@ -1,6 +1,6 @@
 //! The all-pair (brute force) search.
 
-use super::{Domain, MaybeSync, NeighborList, NeighborSearch, Open};
+use super::{Domain, NeighborList, NeighborSearch, Open};
 use crate::scalar::{norm_squared, Real};
 
 /// Tests every ordered pair of particles: `N (N - 1)` distance evaluations per search, so
@@ -17,7 +17,7 @@ impl<T: Real, const D: usize> NeighborSearch<T, D> for AllPairs {
         find_all_pairs(&Open, positions, radius, list);
     }
 
-    fn find_in<B: Domain<T, D> + MaybeSync>(
+    fn find_in<B: Domain<T, D>>(
         &mut self,
         domain: &B,
         positions: &[[T; D]],

@@ -1,6 +1,6 @@
 //! The cell-linked list: a scalable search for D = 1, 2, 3.
 
-use super::{Domain, MaybeSync, NeighborList, NeighborSearch, Open, PeriodicBox};
+use super::{Domain, NeighborList, NeighborSearch, Open, PeriodicBox};
 use crate::scalar::{norm_squared, Real};
 
 /// Cell-linked-list search: particles are binned (counting sort) into cells at least
@@ -177,7 +177,7 @@ impl<T: Real, const D: usize> NeighborSearch<T, D> for CellList {
         self.find_in(&Open, positions, radius, list);
     }
 
-    fn find_in<B: Domain<T, D> + MaybeSync>(
+    fn find_in<B: Domain<T, D>>(
         &mut self,
         domain: &B,
         positions: &[[T; D]],
@@ -316,7 +316,7 @@ mod tests {
     use crate::neighbor::AllPairs;
     use proptest::prelude::*;
 
-    fn same_as_all_pairs<const D: usize, B: Domain<f64, D> + MaybeSync>(
+    fn same_as_all_pairs<const D: usize, B: Domain<f64, D>>(
         domain: &B,
         x: &[[f64; D]],
         radius: f64,

@@ -9,7 +9,8 @@ use crate::error::{Error, Result};
 use crate::scalar::Real;
 
 /// How separations are measured: `xij = x_i - x_j`, possibly wrapped to the nearest
-/// periodic image.
+/// periodic image. Domains are `Sync` (shared between threads by the `parallel`
+/// feature).
 ///
 /// # Example
 ///
@@ -21,7 +22,7 @@ use crate::scalar::Real;
 /// let xij = ring.xij(&[0.1], &[0.9]);
 /// assert!((xij[0] - 0.2).abs() < 1e-12); // through the boundary
 /// ```
-pub trait Domain<T: Real, const D: usize> {
+pub trait Domain<T: Real, const D: usize>: Sync {
     /// The separation `x_i - x_j` (m), wrapped to the nearest image along periodic axes.
     fn xij(&self, xi: &[T; D], xj: &[T; D]) -> [T; D];
 

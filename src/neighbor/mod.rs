@@ -13,14 +13,12 @@
 mod all_pairs;
 mod cell_list;
 mod domain;
-mod maybe_sync;
 mod neighbor_list;
 mod pair_list;
 
 pub use all_pairs::AllPairs;
 pub use cell_list::CellList;
 pub use domain::{Domain, Open, PeriodicBox};
-pub use maybe_sync::MaybeSync;
 pub use neighbor_list::NeighborList;
 pub use pair_list::PairList;
 #[cfg(feature = "parallel")]
@@ -58,7 +56,7 @@ pub trait NeighborSearch<T: Real, const D: usize> {
     ///
     /// The default calls [`find`](Self::find) in open space and tests every pair
     /// (`O(N^2)`, like [`AllPairs`]) in a periodic box; scalable searches override it.
-    fn find_in<B: Domain<T, D> + MaybeSync>(
+    fn find_in<B: Domain<T, D>>(
         &mut self,
         domain: &B,
         positions: &[[T; D]],

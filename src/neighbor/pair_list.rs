@@ -1,6 +1,6 @@
 //! Half neighbour lists with the kernel gradient of every pair: what the rate loops read.
 
-use super::{Domain, MaybeSync, NeighborList};
+use super::{Domain, NeighborList};
 use crate::kernel::Kernel;
 use crate::particles::Role;
 use crate::scalar::{dot, Real};
@@ -175,8 +175,8 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// If `x` does not have one position per row.
     pub fn update_gradients<K, B>(&mut self, kernel: &K, h: T, domain: &B, x: &[[T; D]])
     where
-        K: Kernel<T, D> + MaybeSync,
-        B: Domain<T, D> + MaybeSync,
+        K: Kernel<T, D>,
+        B: Domain<T, D>,
     {
         assert_eq!(x.len(), self.len(), "one position per pair-list row");
         #[cfg(feature = "parallel")]

@@ -6,7 +6,7 @@ use crate::error::{finite, positive, Error, Result};
 use crate::integrator::{Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
 use crate::metrics::ErrorNorms;
-use crate::neighbor::{AllPairs, MaybeSync, NeighborSearch};
+use crate::neighbor::{AllPairs, NeighborSearch};
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{Simulation, SimulationBuilder};
@@ -196,7 +196,7 @@ impl Pipe1d {
     ) -> Result<PipeSimulation<T, K, N, I>>
     where
         T: Real,
-        K: Kernel<T, 1> + MaybeSync,
+        K: Kernel<T, 1>,
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
     {
@@ -247,7 +247,7 @@ impl Pipe1d {
     pub fn errors<T, K, N, I, E>(&self, sim: &PipeSimulation<T, K, N, I, E>) -> ErrorNorms
     where
         T: Real,
-        K: Kernel<T, 1> + MaybeSync,
+        K: Kernel<T, 1>,
         N: NeighborSearch<T, 1>,
         I: Integrator<T, 1>,
         E: AcousticEquations<T, 1>,
