@@ -19,7 +19,7 @@ mod common;
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    AllPairs, CellList, LinearAcoustics, MaybeSync, NeighborSearch, NoSource, Particles, Role,
+    AllPairs, CellList, LinearAcoustics, NeighborSearch, NoSource, Particles, Role,
     SimulationBuilder,
 };
 use std::path::PathBuf;
@@ -82,7 +82,7 @@ fn lattice<const D: usize>(n: usize, dx: f64) -> Particles<f64, D> {
 
 fn measure<const D: usize, N>(search: N, name: &'static str, n: usize, seconds: f64) -> Row
 where
-    N: NeighborSearch<f64, D> + MaybeSync,
+    N: NeighborSearch<f64, D>,
 {
     let dx = 0.01;
     let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
