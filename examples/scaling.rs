@@ -19,8 +19,8 @@ mod common;
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    AllPairs, CellList, LinearAcoustics, NeighborSearch, NoSource, Particles, Role,
-    SimulationBuilder,
+    AllPairs, CellList, LinearAcoustics, NeighborSearch, NoSource, Particles, Pipe1d, PlaneWave,
+    Role, SimulationBuilder, Trim,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -42,6 +42,12 @@ struct Args {
     /// Target measuring time per case (s); at least 3 steps are timed.
     #[arg(long, default_value_t = 0.4)]
     seconds: f64,
+    /// Repeats of each Table 1 run (the best wall time is reported).
+    #[arg(long, default_value_t = 7)]
+    repeats: usize,
+    /// Skip the Table 1 section.
+    #[arg(long)]
+    no_table1: bool,
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
@@ -243,9 +249,87 @@ fn spread(rows: &[Row], dim: usize) -> f64 {
     max / min
 }
 
+/// Best wall time (s) over `repeats` builds and runs of `pipe`, with its eps_wave.
+fn time_pipe<N>(
+    pipe: &Pipe1d,
+    search: impl Fn() -> N,
+    trim: bool,
+    repeats: usize,
+) -> (f64, f64, usize)
+where
+    N: NeighborSearch<f64, 1>,
+{
+    let mut best = f64::INFINITY;
+    let mut eps = f64::NAN;
+    let mut particles = 0;
+    for _ in 0..repeats.max(1) {
+        let start = Instant::now();
+        let equations = LinearAcoustics::new(pipe.rho0, pipe.c0)
+            .expect("valid equations")
+            .with_linearisation(pipe.linearisation);
+        let source = PlaneWave::new(pipe.amplitude, pipe.omega, pipe.c0, pipe.rho0, [1.0])
+            .expect("a valid source");
+        let trim_rule = if trim {
+            Trim::wave(pipe.c0, pipe.t_end, pipe.h())
+        } else {
+            Trim::none()
+        };
+        let mut sim = SimulationBuilder::new(
+            pipe.particles().expect("valid pipe"),
+            equations,
+            source,
+            pipe.h(),
+            pipe.dt(),
+        )
+        .search(search())
+        .trim(trim_rule)
+        .build()
+        .expect("a valid pipe");
+        sim.run(pipe.t_end).expect("a stable run");
+        best = best.min(start.elapsed().as_secs_f64());
+        particles = sim.particles().len();
+        let exact = pipe.solution::<f64>();
+        let front = exact.front(sim.t());
+        let p = sim.particles();
+        let samples = (0..p.len())
+            .filter(|&i| p.role()[i] == Role::Fluid)
+            .map(|i| {
+                let x = p.x()[i][0];
+                (x <= front, sim.pressure(i), exact.pressure(x, sim.t()))
+            });
+        eps = sph_acoustics::ErrorNorms::from_samples(samples, pipe.amplitude).eps_wave;
+    }
+    (best, eps, particles)
+}
+
+/// The paper's base case with every search, full and trimmed, and the cheapest
+/// configuration that reaches its error; prints one line each.
+fn table1(repeats: usize) {
+    let paper = Pipe1d::table1();
+    // The cheapest leap-frog configuration reaching eps_wave <= 1.6e-4 in the
+    // error-against-run-time study (examples/paper.rs, docs/validation.md).
+    let cheapest = Pipe1d {
+        dx: 0.112,
+        h_ratio: 2.0,
+        courant: 1.9,
+        ..Pipe1d::table1()
+    };
+    for (case, pipe) in [("table1", &paper), ("cheapest", &cheapest)] {
+        for trim in [false, true] {
+            let (t, eps, n) = time_pipe(pipe, || AllPairs, trim, repeats);
+            println!("{case} search=all  trimmed={trim:<5} particles={n:>5} eps_wave={eps:.4e} best_wall_s={t:.4}");
+            let (t, eps, n) = time_pipe(pipe, CellList::new, trim, repeats);
+            println!("{case} search=cell trimmed={trim:<5} particles={n:>5} eps_wave={eps:.4e} best_wall_s={t:.4}");
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let start = Instant::now();
+    if !args.no_table1 {
+        table1(args.repeats);
+    }
     let threads = if cfg!(feature = "parallel") {
         std::env::var("RAYON_NUM_THREADS")
             .ok()

@@ -215,15 +215,15 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         // m_k / rho_k of every particle.
         scratch.clear();
         scratch.extend((0..n).map(|k| mass[k] / self.density(drho[k])));
-        let volume = &scratch[..n];
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         #[cfg(feature = "parallel")]
         if use_parallel(pairs.pair_count()) {
-            parallel::density_rate(self, particles, pairs, volume, out);
+            parallel::density_rate(self, particles, pairs, scratch, out);
             return pairs.fluid_entries();
         }
+        let volume = &scratch[..n];
         out.fill(T::zero());
         let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
         let mut e = 0;
@@ -285,15 +285,15 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
             let rho = self.density(drho[k]);
             AcousticEquations::<T, D>::pressure(self, drho[k]) / (rho * rho)
         }));
-        let p_over_rho2 = &scratch[..n];
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         #[cfg(feature = "parallel")]
         if use_parallel(pairs.pair_count()) {
-            parallel::velocity_rate(particles, pairs, p_over_rho2, out);
+            parallel::velocity_rate(particles, pairs, scratch, out);
             return pairs.fluid_entries();
         }
+        let p_over_rho2 = &scratch[..n];
         out.fill([T::zero(); D]);
         let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
         let mut e = 0;
@@ -347,7 +347,7 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
 
 #[cfg(all(test, feature = "parallel"))]
 thread_local! {
-    /// Lets a test run the serial loops on a large list, to compare them bitwise.
+    /// Lets a test run the serial loops on a large list, to compare them.
     static FORCE_SERIAL: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
 }
 
@@ -362,12 +362,15 @@ fn use_parallel(pair_count: usize) -> bool {
     pair_count >= crate::neighbor::PARALLEL_MIN_PAIRS
 }
 
-/// The pair-based rates in parallel, one task per block of fluid rows.
+/// The pair-based rates in parallel over fixed blocks of rows.
 ///
-/// Each fluid row is summed in full (its `k < i` partners, then its `j > i` partners,
-/// ascending) with exactly the terms, in exactly the order, that the serial scatter
-/// loop adds to it, so the result is bitwise the serial one whatever the number of
-/// threads.
+/// The rows are cut into blocks of [`PairList::block_rows`] (a property of the list,
+/// not of the thread count), wide enough that a block's pairs reach only into itself
+/// and the next block. Each block runs the serial scatter loop into its own rows and
+/// into an overflow buffer for the next block; then every row adds the overflow of the
+/// block before it. Every sum is formed in the same order whatever the number of
+/// threads, so the rates are bitwise independent of it; they differ from the serial
+/// loop only by where the sums are split (round-off).
 #[cfg(feature = "parallel")]
 mod parallel {
     use super::{dot_nonzero, flush_threshold, LinearAcoustics};
@@ -376,80 +379,137 @@ mod parallel {
     use crate::scalar::{sub, Real};
     use rayon::prelude::*;
 
-    const MIN_ROWS: usize = 256;
-
     pub(super) fn density_rate<T: Real, const D: usize>(
         eq: &LinearAcoustics<T>,
         particles: &Particles<T, D>,
         pairs: &PairList<T, D>,
-        volume: &[T],
+        scratch: &mut Vec<T>,
         out: &mut [T],
     ) {
+        let n = particles.len();
         let (u, drho, role) = (particles.u(), particles.drho(), particles.role());
-        let (firsts, indices, grads) = (pairs.firsts(), pairs.indices(), pairs.gradients());
-        let tiny = flush_threshold::<T>();
-        out.par_iter_mut()
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let b = pairs.block_rows();
+        // [m/rho of every particle | overflow of every block into the next]
+        scratch.resize(2 * n, T::zero());
+        let (volume, overflow) = scratch.split_at_mut(n);
+        let volume = &*volume;
+        out.par_chunks_mut(b)
+            .zip(overflow.par_chunks_mut(b))
             .enumerate()
-            .with_min_len(MIN_ROWS)
-            .for_each(|(i, out_i)| {
-                if role[i] != Role::Fluid {
-                    *out_i = T::zero();
-                    return;
+            .for_each(|(block, (own, next))| {
+                let r0 = block * b;
+                let r1 = r0 + own.len();
+                own.fill(T::zero());
+                next.fill(T::zero());
+                for i in r0..r1 {
+                    let (ui, vi) = (u[i], volume[i]);
+                    let mut sum_i = own[i - r0];
+                    for e in offsets[i]..offsets[i + 1] {
+                        let j = indices[e] as usize;
+                        let s = dot_nonzero(&sub(&ui, &u[j]), &grads[e]);
+                        sum_i = sum_i + volume[j] * s;
+                        let slot = if j < r1 {
+                            &mut own[j - r0]
+                        } else {
+                            &mut next[j - r1]
+                        };
+                        *slot = *slot + vi * s;
+                    }
+                    own[i - r0] = sum_i;
                 }
-                let mut sum = T::zero();
-                for &e in pairs.mirror_row(i) {
-                    let e = e as usize;
-                    let (f, j) = (firsts[e] as usize, indices[e] as usize);
-                    // The serial loop's expression for this pair, with `i` at either end.
-                    let s = dot_nonzero(&sub(&u[f], &u[j]), &grads[e]);
-                    let other = if f == i { j } else { f };
-                    sum = sum + volume[other] * s;
-                }
-                let rate = eq.density(drho[i]) * sum;
-                *out_i = if rate.abs() >= tiny { rate } else { T::zero() };
             });
+        let overflow = &*overflow;
+        let tiny = flush_threshold::<T>();
+        out.par_chunks_mut(b).enumerate().for_each(|(block, own)| {
+            let r0 = block * b;
+            for (m, out_k) in own.iter_mut().enumerate() {
+                let k = r0 + m;
+                let mut sum = *out_k;
+                if block > 0 {
+                    sum = sum + overflow[(block - 1) * b + m];
+                }
+                let rate = eq.density(drho[k]) * sum;
+                *out_k = if role[k] == Role::Fluid && rate.abs() >= tiny {
+                    rate
+                } else {
+                    T::zero()
+                };
+            }
+        });
     }
 
     pub(super) fn velocity_rate<T: Real, const D: usize>(
         particles: &Particles<T, D>,
         pairs: &PairList<T, D>,
-        p_over_rho2: &[T],
+        scratch: &mut Vec<T>,
         out: &mut [[T; D]],
     ) {
+        let n = particles.len();
         let (mass, role) = (particles.mass(), particles.role());
-        let (firsts, indices, grads) = (pairs.firsts(), pairs.indices(), pairs.gradients());
-        let tiny = flush_threshold::<T>();
-        out.par_iter_mut()
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let b = pairs.block_rows();
+        // [p/rho^2 of every particle | overflow (D per row) of every block into the next]
+        scratch.resize(n + n * D, T::zero());
+        let (p_over_rho2, overflow) = scratch.split_at_mut(n);
+        let p_over_rho2 = &*p_over_rho2;
+        out.par_chunks_mut(b)
+            .zip(overflow.par_chunks_mut(b * D))
             .enumerate()
-            .with_min_len(MIN_ROWS)
-            .for_each(|(i, out_i)| {
-                let mut acc = [T::zero(); D];
-                if role[i] == Role::Fluid {
-                    let pi = p_over_rho2[i];
-                    for &e in pairs.mirror_row(i) {
-                        let e = e as usize;
-                        let (f, j) = (firsts[e] as usize, indices[e] as usize);
+            .for_each(|(block, (own, next))| {
+                let r0 = block * b;
+                let r1 = r0 + own.len();
+                own.fill([T::zero(); D]);
+                next.fill(T::zero());
+                for i in r0..r1 {
+                    let (pi, mi) = (p_over_rho2[i], mass[i]);
+                    let mut acc_i = own[i - r0];
+                    for e in offsets[i]..offsets[i + 1] {
+                        let j = indices[e] as usize;
                         let grad = &grads[e];
-                        if f == i {
-                            let factor = mass[j] * (pi + p_over_rho2[j]);
+                        let pj = p_over_rho2[j];
+                        let factor_i = mass[j] * (pi + pj);
+                        let factor_j = mi * (pj + pi);
+                        for k in 0..D {
+                            acc_i[k] = acc_i[k] - factor_i * grad[k];
+                        }
+                        if j < r1 {
+                            let out_j = &mut own[j - r0];
                             for k in 0..D {
-                                acc[k] = acc[k] - factor * grad[k];
+                                out_j[k] = out_j[k] + factor_j * grad[k];
                             }
                         } else {
-                            let factor = mass[f] * (pi + p_over_rho2[f]);
+                            let base = (j - r1) * D;
                             for k in 0..D {
-                                acc[k] = acc[k] + factor * grad[k];
+                                next[base + k] = next[base + k] + factor_j * grad[k];
                             }
                         }
                     }
-                    for v in acc.iter_mut() {
-                        if v.abs() < tiny {
-                            *v = T::zero();
-                        }
+                    own[i - r0] = acc_i;
+                }
+            });
+        let overflow = &*overflow;
+        let tiny = flush_threshold::<T>();
+        out.par_chunks_mut(b).enumerate().for_each(|(block, own)| {
+            let r0 = block * b;
+            for (m, out_k) in own.iter_mut().enumerate() {
+                if role[r0 + m] != Role::Fluid {
+                    *out_k = [T::zero(); D];
+                    continue;
+                }
+                if block > 0 {
+                    let base = ((block - 1) * b + m) * D;
+                    for k in 0..D {
+                        out_k[k] = out_k[k] + overflow[base + k];
                     }
                 }
-                *out_i = acc;
-            });
+                for v in out_k.iter_mut() {
+                    if v.abs() < tiny {
+                        *v = T::zero();
+                    }
+                }
+            }
+        });
     }
 }
 
@@ -540,15 +600,35 @@ mod tests {
         }
     }
 
-    /// Serial and parallel pair loops, on 1, 2 and 3 threads, agree bitwise; both agree
-    /// with the full rows to round-off. The list is long enough for the parallel path.
+    /// The parallel pair loops give bitwise the same rates on 1, 2 and 3 threads, and
+    /// agree with the serial loop and the full rows to round-off. The list is long
+    /// enough for the parallel path.
     #[cfg(feature = "parallel")]
     #[test]
-    fn parallel_rates_are_bitwise_serial_on_any_thread_count() {
+    fn parallel_rates_are_bitwise_independent_of_the_thread_count() {
         use crate::neighbor::CellList;
         let eq = LinearAcoustics::new(1.2, 340.0).unwrap();
-        let particles = scene::<2>(12_000, 3);
-        let h = 0.006;
+        // A jittered lattice in row order (the parallel blocks need a spatial order).
+        let random = scene::<2>(12_100, 3);
+        let side = 110;
+        let x = (0..side * side)
+            .map(|m| {
+                let jitter = random.x()[m];
+                [
+                    ((m % side) as f64 + 0.3 * jitter[0]) / side as f64,
+                    ((m / side) as f64 + 0.3 * jitter[1]) / side as f64,
+                ]
+            })
+            .collect();
+        let particles = Particles::new(
+            x,
+            random.u().to_vec(),
+            random.drho().to_vec(),
+            random.mass().to_vec(),
+            random.role().to_vec(),
+        )
+        .unwrap();
+        let h = 1.3 / side as f64;
         let mut full = NeighborList::new();
         CellList::new().find(particles.x(), 2.1 * h, &mut full);
         let mut pairs = PairList::new();
@@ -579,21 +659,34 @@ mod tests {
             })
         };
         let serial = run(1, true);
-        for threads in [1, 2, 3] {
+        let one = run(1, false);
+        assert!(pairs.block_rows() * 2 < n, "several blocks");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let bits2 = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for threads in [2, 3] {
             let parallel = run(threads, false);
-            assert!(serial
-                .0
-                .iter()
-                .zip(&parallel.0)
-                .all(|(a, b)| a.to_bits() == b.to_bits()));
-            assert!(serial
-                .1
-                .iter()
-                .flatten()
-                .zip(parallel.1.iter().flatten())
-                .all(|(a, b)| a.to_bits() == b.to_bits()));
-            assert_eq!(serial.2, parallel.2);
+            assert_eq!(bits(&one.0), bits(&parallel.0));
+            assert_eq!(bits2(&one.1), bits2(&parallel.1));
+            assert_eq!(one.2, parallel.2);
         }
+        assert_eq!(serial.2, one.2, "gradients are a map: bitwise serial");
+        let scale = serial.0.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(serial
+            .0
+            .iter()
+            .zip(&one.0)
+            .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
+        let scale = serial
+            .1
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(serial
+            .1
+            .iter()
+            .flatten()
+            .zip(one.1.iter().flatten())
+            .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
         let mut reference = vec![0.0; n];
         eq.density_rate(&CubicSpline, h, &particles, &full, &mut reference);
         let scale = reference.iter().fold(0.0_f64, |m, v| m.max(v.abs()));

@@ -22,7 +22,10 @@ pub use domain::{Domain, Open, PeriodicBox};
 pub use neighbor_list::NeighborList;
 pub use pair_list::PairList;
 #[cfg(feature = "parallel")]
-pub use {cell_list::PARALLEL_MIN_PARTICLES, pair_list::PARALLEL_MIN_PAIRS};
+pub use {
+    cell_list::PARALLEL_MIN_PARTICLES,
+    pair_list::{PARALLEL_MIN_BLOCK_ROWS, PARALLEL_MIN_PAIRS},
+};
 
 use crate::scalar::Real;
 

@@ -43,17 +43,19 @@ pub struct PairList<T, const D: usize> {
     indices: Vec<u32>,
     gradients: Vec<[T; D]>,
     fluid_entries: u64,
-    /// Full rows of the fluid particles as pair numbers (parallel feature): row `i` is
-    /// `mirror[mirror_offsets[i]..mirror_offsets[i + 1]]`, neighbours ascending.
+    /// Rows per block of the parallel loops (`parallel` feature); see
+    /// [`block_rows`](Self::block_rows).
     #[cfg(feature = "parallel")]
-    mirror_offsets: Vec<usize>,
-    #[cfg(feature = "parallel")]
-    mirror: Vec<u32>,
+    block_rows: usize,
 }
 
 /// Pair lists at least this long are processed in parallel (`parallel` feature).
 #[cfg(feature = "parallel")]
 pub const PARALLEL_MIN_PAIRS: usize = 1 << 14;
+
+/// The smallest block of rows of the parallel rate loops (`parallel` feature).
+#[cfg(feature = "parallel")]
+pub const PARALLEL_MIN_BLOCK_ROWS: usize = 2048;
 
 impl<T: Real, const D: usize> Default for PairList<T, D> {
     fn default() -> Self {
@@ -71,9 +73,7 @@ impl<T: Real, const D: usize> PairList<T, D> {
             gradients: Vec::new(),
             fluid_entries: 0,
             #[cfg(feature = "parallel")]
-            mirror_offsets: vec![0],
-            #[cfg(feature = "parallel")]
-            mirror: Vec::new(),
+            block_rows: 1,
         }
     }
 
@@ -113,49 +113,27 @@ impl<T: Real, const D: usize> PairList<T, D> {
         self.gradients.clear();
         self.gradients.resize(self.indices.len(), [T::zero(); D]);
         #[cfg(feature = "parallel")]
-        self.build_mirror(role);
-    }
-
-    /// The fluid rows in full, as pair numbers: counting sort of the pairs by both
-    /// ends. Filling in pair order gives each row its `k < i` partners (pairs `(k, i)`,
-    /// ascending `k`) before its `j > i` partners (pairs `(i, j)`, ascending `j`).
-    #[cfg(feature = "parallel")]
-    fn build_mirror(&mut self, role: &[Role]) {
-        let n = self.len();
-        let fluid = |i: usize| role[i] == Role::Fluid;
-        self.mirror_offsets.clear();
-        self.mirror_offsets.resize(n + 1, 0);
-        for (&i, &j) in self.firsts.iter().zip(&self.indices) {
-            if fluid(i as usize) {
-                self.mirror_offsets[i as usize + 1] += 1;
-            }
-            if fluid(j as usize) {
-                self.mirror_offsets[j as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            self.mirror_offsets[i + 1] += self.mirror_offsets[i];
-        }
-        self.mirror.clear();
-        self.mirror.resize(self.mirror_offsets[n], 0);
-        let mut cursor = self.mirror_offsets.clone();
-        for (e, (&i, &j)) in self.firsts.iter().zip(&self.indices).enumerate() {
-            for end in [j as usize, i as usize] {
-                if fluid(end) {
-                    self.mirror[cursor[end]] = e as u32;
-                    cursor[end] += 1;
-                }
-            }
+        {
+            // The widest reach of a row, j - i, sets the block: with blocks at least twice
+            // as wide, a block's rows only reach into itself and the next block.
+            let bandwidth = self
+                .firsts
+                .iter()
+                .zip(&self.indices)
+                .map(|(&i, &j)| (j - i) as usize)
+                .max()
+                .unwrap_or(0);
+            self.block_rows = (2 * bandwidth + 1).max(PARALLEL_MIN_BLOCK_ROWS);
         }
     }
 
-    /// The full row of particle `i` as pair numbers, neighbours ascending; empty for
-    /// driven particles (`parallel` feature). Pair `e` joins `firsts()[e]` and
-    /// `indices()[e]`; its gradient is $\nabla W$ at the first of the two.
+    /// Rows per block of the parallel rate loops (`parallel` feature): at least
+    /// [`PARALLEL_MIN_BLOCK_ROWS`] and more than twice the largest `j - i` of a pair, so
+    /// that a block's pairs reach only into itself and the next block. It depends on the
+    /// list alone, never on the number of threads.
     #[cfg(feature = "parallel")]
-    #[inline(always)]
-    pub fn mirror_row(&self, i: usize) -> &[u32] {
-        &self.mirror[self.mirror_offsets[i]..self.mirror_offsets[i + 1]]
+    pub fn block_rows(&self) -> usize {
+        self.block_rows
     }
 
     /// The first particle of every pair, in pair order.
