@@ -437,6 +437,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         }
         if let Some(b) = self.domain.periodic_box() {
             b.check_radius(self.kernel.support_radius(self.h) + skin)?;
+            if !self.equations.supports_periodic() {
+                return Err(Error::InvalidParameter {
+                    name: "domain",
+                    value: f64::NAN,
+                    reason: "these equations measure separations in open space only",
+                });
+            }
         }
         let (particles, original_indices) = self.trim.apply(
             self.particles,
@@ -736,6 +743,26 @@ mod tests {
             .neighbors()
             .neighbors(0)
             .contains(&(per_period as u32 - 1)));
+    }
+
+    #[test]
+    fn equations_without_pair_rates_refuse_a_periodic_box() {
+        let dx = 0.01;
+        let ring = PeriodicBox::new([0.0], [200.0 * dx], [true]).unwrap();
+        let equations = crate::CorrectedAcoustics::new(1.0, 340.0).unwrap();
+        let built = SimulationBuilder::new(
+            ring_particles(200, 1, dx),
+            equations,
+            NoSource,
+            1.3 * dx,
+            1e-6,
+        )
+        .domain(ring)
+        .build();
+        assert!(matches!(
+            built,
+            Err(Error::InvalidParameter { name: "domain", .. })
+        ));
     }
 
     #[test]

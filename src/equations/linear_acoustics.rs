@@ -116,6 +116,10 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         self.linearisation == Linearisation::Paper
     }
 
+    fn supports_periodic(&self) -> bool {
+        true
+    }
+
     fn density_rate<K: Kernel<T, D>>(
         &self,
         kernel: &K,

@@ -90,6 +90,16 @@ pub trait AcousticEquations<T: Real, const D: usize> {
         out: &mut [[T; D]],
     ) -> u64;
 
+    /// Whether the rates take their separations from the pair list's gradients (and so
+    /// from the simulation's [`Domain`](crate::Domain), periodic boxes included). The
+    /// default `false` is right for equations that keep the default
+    /// [`density_rate_pairs`](Self::density_rate_pairs) and
+    /// [`velocity_rate_pairs`](Self::velocity_rate_pairs), which measure separations in
+    /// open space; the simulation builder refuses a periodic box for them.
+    fn supports_periodic(&self) -> bool {
+        false
+    }
+
     /// The density rate from the half pair list (each pair once, gradients
     /// precomputed), with `scratch` for per-particle values; the simulation driver
     /// calls this one. It must give the same rates as
