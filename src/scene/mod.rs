@@ -5,3 +5,19 @@
 mod pipe_1d;
 
 pub use pipe_1d::{Pipe1d, PipeSimulation};
+
+mod reflection_1d;
+
+pub use reflection_1d::{PipeEnd, PulseReflection1d, ReflectionOutcome};
+
+mod standing_wave_1d;
+
+pub use standing_wave_1d::{StandingWave1d, StandingWaveOutcome};
+
+mod interference_1d;
+
+pub use interference_1d::{Interference1d, InterferenceOutcome};
+
+mod sponge_tone_1d;
+
+pub use sponge_tone_1d::SpongeTone1d;
