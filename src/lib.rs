@@ -67,18 +67,21 @@ pub mod simulation;
 pub mod source;
 pub mod split_source;
 pub mod stability;
+pub mod trim;
 
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
 pub use equations::{
-    AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation, PairState,
+    AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation, PairContext, PairState,
     PairwiseEquations,
 };
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
-pub use neighbor::{AllPairs, NeighborList, NeighborSearch};
+pub use neighbor::{
+    AllPairs, CellList, Domain, NeighborList, NeighborSearch, Open, PairList, PeriodicBox,
+};
 pub use particles::{FieldsMut, Particles, Role};
 pub use probe::Probes;
 pub use pulse::GaussianPulse;
@@ -88,6 +91,7 @@ pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use split_source::SplitSource;
 pub use stability::{GrowthBudget, StabilityCheck, StabilityLimit, Warning};
+pub use trim::Trim;
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -9,20 +9,27 @@
 //! rebuilt only when some particle has moved more than `skin / 2` since the last build,
 //! so it always contains every pair within the support. A scene whose particles do not
 //! move builds it once.
+//!
+//! The rates are evaluated from a half list ([`PairList`]): each interacting pair once,
+//! with its kernel gradient computed once per change of positions, and per-particle
+//! factors (`m/rho`, `p/rho^2`) precomputed into scratch the system owns, so no step
+//! allocates. Pairs of two driven particles are left out.
 
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
+use crate::equations::PairContext;
 use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::neighbor::{AllPairs, NeighborList, NeighborSearch};
+use crate::neighbor::{AllPairs, Domain, NeighborList, NeighborSearch, Open, PairList};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
 use crate::stability::guard::{check_pairs, choose_dt, GrowthGuard, Safety};
 use crate::stability::{StabilityCheck, StabilityLimit};
+use crate::trim::Trim;
 
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -66,12 +73,16 @@ pub struct StepView<'a, T, const D: usize> {
 
 /// The physical part of a simulation: what the integrator sees through [`AcousticSystem`].
 #[derive(Debug, Clone)]
-struct SphSystem<T, const D: usize, K, N, E, S> {
+struct SphSystem<T, const D: usize, K, N, E, S, B> {
     particles: Particles<T, D>,
     kernel: K,
     h: T,
     search: N,
+    domain: B,
     neighbors: NeighborList,
+    pairs: PairList<T, D>,
+    gradients_valid: bool,
+    scratch: Vec<T>,
     skin: T,
     x_at_build: Vec<[T; D]>,
     builds: u64,
@@ -79,29 +90,46 @@ struct SphSystem<T, const D: usize, K, N, E, S> {
     source: S,
 }
 
-impl<T, const D: usize, K, N, E, S> SphSystem<T, D, K, N, E, S>
+impl<T, const D: usize, K, N, E, S, B> SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
     K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
+    B: Domain<T, D>,
 {
     fn rebuild_neighbors(&mut self) {
         let radius = self.kernel.support_radius(self.h) + self.skin;
-        self.search
-            .find(self.particles.x(), radius, &mut self.neighbors);
+        self.search.find_in(
+            &self.domain,
+            self.particles.x(),
+            radius,
+            &mut self.neighbors,
+        );
+        self.pairs.build(&self.neighbors, self.particles.role());
+        self.gradients_valid = false;
         self.x_at_build.clear();
         self.x_at_build.extend_from_slice(self.particles.x());
         self.builds += 1;
     }
+
+    /// Brings the pair gradients up to the current positions.
+    fn update_gradients(&mut self) {
+        if !self.gradients_valid {
+            self.pairs
+                .update_gradients(&self.kernel, self.h, &self.domain, self.particles.x());
+            self.gradients_valid = true;
+        }
+    }
 }
 
-impl<T, const D: usize, K, N, E, S> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S>
+impl<T, const D: usize, K, N, E, S, B> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
     K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
     E: AcousticEquations<T, D>,
     S: Source<T, D>,
+    B: Domain<T, D>,
 {
     fn particles(&self) -> &Particles<T, D> {
         &self.particles
@@ -127,6 +155,7 @@ where
     }
 
     fn positions_changed(&mut self) {
+        self.gradients_valid = false;
         let half_skin = self.skin * T::of(0.5);
         let limit = half_skin * half_skin;
         let moved_too_far = self
@@ -141,18 +170,33 @@ where
     }
 
     fn density_rate(&mut self, out: &mut [T]) -> u64 {
+        self.update_gradients();
+        let context = PairContext {
+            kernel: &self.kernel,
+            h: self.h,
+            neighbors: &self.neighbors,
+            pairs: &self.pairs,
+        };
         self.equations
-            .density_rate(&self.kernel, self.h, &self.particles, &self.neighbors, out)
+            .density_rate_pairs(&context, &self.particles, &mut self.scratch, out)
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
+        self.update_gradients();
+        let context = PairContext {
+            kernel: &self.kernel,
+            h: self.h,
+            neighbors: &self.neighbors,
+            pairs: &self.pairs,
+        };
         self.equations
-            .velocity_rate(&self.kernel, self.h, &self.particles, &self.neighbors, out)
+            .velocity_rate_pairs(&context, &self.particles, &mut self.scratch, out)
     }
 }
 
 /// A scene ready to run: particles, kernel `K`, neighbour search `N`, equations `E`,
-/// integrator `I` and source `S`, with smoothing length `h` (m) and time step `dt` (s).
+/// integrator `I`, source `S` and domain `B` ([`Open`] space unless a periodic box is
+/// given), with smoothing length `h` (m) and time step `dt` (s).
 ///
 /// Build one with [`SimulationBuilder`] (or a scene such as [`Pipe1d`](crate::Pipe1d)).
 #[derive(Debug, Clone)]
@@ -164,9 +208,11 @@ pub struct Simulation<
     E = LinearAcoustics<T>,
     I = LeapFrog<T, D>,
     S = PlaneWave<T, D>,
+    B = Open,
 > {
-    system: SphSystem<T, D, K, N, E, S>,
+    system: SphSystem<T, D, K, N, E, S, B>,
     integrator: I,
+    original_indices: Vec<usize>,
     t: T,
     dt: T,
     steps: u64,
@@ -202,10 +248,11 @@ pub struct Simulation<
 /// assert!((sim.t() - 0.01).abs() < 1e-15);
 /// ```
 #[derive(Debug, Clone)]
-pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S> {
+pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S, B = Open> {
     particles: Particles<T, D>,
     kernel: K,
     search: N,
+    domain: B,
     equations: E,
     integrator: I,
     source: S,
@@ -215,6 +262,7 @@ pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S> {
     skin: Option<T>,
     check_interval: u64,
     safety: Safety,
+    trim: Trim<T>,
 }
 
 impl<T: Real, const D: usize, E, S>
@@ -226,6 +274,7 @@ impl<T: Real, const D: usize, E, S>
             particles,
             kernel: CubicSpline,
             search: AllPairs,
+            domain: Open,
             equations,
             integrator: LeapFrog::new(),
             source,
@@ -235,17 +284,22 @@ impl<T: Real, const D: usize, E, S>
             skin: None,
             check_interval: 16,
             safety: Safety::default(),
+            trim: Trim::none(),
         }
     }
 }
 
-impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I, S> {
+impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E, I, S, B> {
     /// Uses another kernel.
-    pub fn kernel<K2: Kernel<T, D>>(self, kernel: K2) -> SimulationBuilder<T, D, K2, N, E, I, S> {
+    pub fn kernel<K2: Kernel<T, D>>(
+        self,
+        kernel: K2,
+    ) -> SimulationBuilder<T, D, K2, N, E, I, S, B> {
         SimulationBuilder {
             particles: self.particles,
             kernel,
             search: self.search,
+            domain: self.domain,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
@@ -255,6 +309,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             skin: self.skin,
             check_interval: self.check_interval,
             safety: self.safety,
+            trim: self.trim,
         }
     }
 
@@ -262,11 +317,12 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     pub fn search<N2: NeighborSearch<T, D>>(
         self,
         search: N2,
-    ) -> SimulationBuilder<T, D, K, N2, E, I, S> {
+    ) -> SimulationBuilder<T, D, K, N2, E, I, S, B> {
         SimulationBuilder {
             particles: self.particles,
             kernel: self.kernel,
             search,
+            domain: self.domain,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
@@ -276,6 +332,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             skin: self.skin,
             check_interval: self.check_interval,
             safety: self.safety,
+            trim: self.trim,
         }
     }
 
@@ -283,11 +340,12 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     pub fn integrator<I2: Integrator<T, D>>(
         self,
         integrator: I2,
-    ) -> SimulationBuilder<T, D, K, N, E, I2, S> {
+    ) -> SimulationBuilder<T, D, K, N, E, I2, S, B> {
         SimulationBuilder {
             particles: self.particles,
             kernel: self.kernel,
             search: self.search,
+            domain: self.domain,
             equations: self.equations,
             integrator,
             source: self.source,
@@ -297,6 +355,32 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
             skin: self.skin,
             check_interval: self.check_interval,
             safety: self.safety,
+            trim: self.trim,
+        }
+    }
+
+    /// Measures separations in `domain`, for example a [`PeriodicBox`](crate::PeriodicBox)
+    /// (the default is [`Open`] space). The search and the rates both use it; the
+    /// search radius (support + skin) must stay below half of every periodic length.
+    pub fn domain<B2: Domain<T, D>>(
+        self,
+        domain: B2,
+    ) -> SimulationBuilder<T, D, K, N, E, I, S, B2> {
+        SimulationBuilder {
+            particles: self.particles,
+            kernel: self.kernel,
+            search: self.search,
+            domain,
+            equations: self.equations,
+            integrator: self.integrator,
+            source: self.source,
+            h: self.h,
+            dt: self.dt,
+            t0: self.t0,
+            skin: self.skin,
+            check_interval: self.check_interval,
+            safety: self.safety,
+            trim: self.trim,
         }
     }
 
@@ -304,6 +388,13 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     /// list after every move.
     pub fn skin(mut self, skin: T) -> Self {
         self.skin = Some(skin);
+        self
+    }
+
+    /// Leaves out the particles `trim` names when the simulation is built (default:
+    /// none); [`Simulation::original_indices`] maps the kept particles to the input.
+    pub fn trim(mut self, trim: Trim<T>) -> Self {
+        self.trim = trim;
         self
     }
 
@@ -355,13 +446,14 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     /// ([`operator_max_frequency`](crate::stability::operator_max_frequency)) and the
     /// integrator's [`amplification`](Integrator::amplification) (skipped for an
     /// integrator that returns `None`, and with [`StabilityCheck::Off`]).
-    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S>>
+    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S, B>>
     where
         K: Kernel<T, D>,
         N: NeighborSearch<T, D>,
         E: AcousticEquations<T, D>,
         I: Integrator<T, D>,
         S: Source<T, D>,
+        B: Domain<T, D>,
     {
         positive("h", self.h.as_f64())?;
         positive("dt", self.dt.as_f64())?;
@@ -386,12 +478,31 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
                 what: "no fluid particles to integrate",
             });
         }
+        if let Some(b) = self.domain.periodic_box() {
+            b.check_radius(self.kernel.support_radius(self.h) + skin)?;
+            if !self.equations.supports_periodic() {
+                return Err(Error::InvalidParameter {
+                    name: "domain",
+                    value: f64::NAN,
+                    reason: "these equations measure separations in open space only",
+                });
+            }
+        }
+        let (particles, original_indices) = self.trim.apply(
+            self.particles,
+            self.kernel.support_radius(self.h) + skin,
+            &self.domain,
+        )?;
         let mut system = SphSystem {
-            particles: self.particles,
+            particles,
             kernel: self.kernel,
             h: self.h,
             search: self.search,
+            domain: self.domain,
             neighbors: NeighborList::new(),
+            pairs: PairList::new(),
+            gradients_valid: false,
+            scratch: Vec::new(),
             skin,
             x_at_build: Vec::new(),
             builds: 0,
@@ -407,6 +518,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
         Ok(Simulation {
             system,
             integrator: self.integrator,
+            original_indices,
             t: self.t0,
             dt,
             steps: 0,
@@ -417,7 +529,7 @@ impl<T: Real, const D: usize, K, N, E, I, S> SimulationBuilder<T, D, K, N, E, I,
     }
 }
 
-impl<T, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S>
+impl<T, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B>
 where
     T: Real,
     K: Kernel<T, D>,
@@ -425,6 +537,7 @@ where
     E: AcousticEquations<T, D>,
     I: Integrator<T, D>,
     S: Source<T, D>,
+    B: Domain<T, D>,
 {
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {
@@ -543,7 +656,7 @@ where
     }
 }
 
-impl<T: Real, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S> {
+impl<T: Real, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B> {
     /// The particles.
     pub fn particles(&self) -> &Particles<T, D> {
         &self.system.particles
@@ -598,5 +711,151 @@ impl<T: Real, const D: usize, K, N, E, I, S> Simulation<T, D, K, N, E, I, S> {
     /// The current neighbour list (radius `support + skin`).
     pub fn neighbors(&self) -> &NeighborList {
         &self.system.neighbors
+    }
+
+    /// The half pair list the rates are evaluated from (its gradients are those of the
+    /// last rate evaluation).
+    pub fn pairs(&self) -> &PairList<T, D> {
+        &self.system.pairs
+    }
+
+    /// For each particle, its index in the particles the builder was given (the
+    /// identity unless the scene was trimmed).
+    pub fn original_indices(&self) -> &[usize] {
+        &self.original_indices
+    }
+
+    /// The domain separations are measured in.
+    pub fn domain(&self) -> &B {
+        &self.system.domain
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbor::{CellList, PeriodicBox};
+    use crate::source::NoSource;
+    use crate::Linearisation;
+
+    /// A standing-wave perturbation on `cells` periods of `per_period` particles.
+    fn ring_particles(per_period: usize, periods: usize, dx: f64) -> Particles<f64, 1> {
+        let n = per_period * periods;
+        let x: Vec<[f64; 1]> = (0..n).map(|i| [i as f64 * dx]).collect();
+        let length = per_period as f64 * dx;
+        let drho = x
+            .iter()
+            .map(|x| 1e-4 * (2.0 * core::f64::consts::PI * x[0] / length).sin())
+            .collect();
+        Particles::new(x, vec![[0.0]; n], drho, vec![dx; n], vec![Role::Fluid; n]).unwrap()
+    }
+
+    /// A periodic ring evolves like the middle period of three copies in open space
+    /// (until the open ends' influence arrives), with either search.
+    #[test]
+    fn periodic_ring_equals_the_middle_of_an_open_row() {
+        let (per_period, dx) = (200, 0.01);
+        let h = 1.3 * dx;
+        let equations = LinearAcoustics::new(1.0, 340.0)
+            .unwrap()
+            .with_linearisation(Linearisation::Strict);
+        let dt = 0.1 * h / 340.0;
+        let steps = 20.0;
+        let ring = PeriodicBox::new([0.0], [per_period as f64 * dx], [true]).unwrap();
+        let mut open = SimulationBuilder::new(
+            ring_particles(per_period, 3, dx),
+            equations,
+            NoSource,
+            h,
+            dt,
+        )
+        .build()
+        .unwrap();
+        open.run(steps * dt).unwrap();
+        let mut periodic_all = SimulationBuilder::new(
+            ring_particles(per_period, 1, dx),
+            equations,
+            NoSource,
+            h,
+            dt,
+        )
+        .domain(ring)
+        .build()
+        .unwrap();
+        periodic_all.run(steps * dt).unwrap();
+        let mut periodic_cells = SimulationBuilder::new(
+            ring_particles(per_period, 1, dx),
+            equations,
+            NoSource,
+            h,
+            dt,
+        )
+        .search(CellList::new())
+        .domain(ring)
+        .build()
+        .unwrap();
+        periodic_cells.run(steps * dt).unwrap();
+        assert_eq!(periodic_all.neighbors(), periodic_cells.neighbors());
+        let scale = open
+            .particles()
+            .drho()
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 5e-5);
+        for i in 0..per_period {
+            let middle = open.particles().drho()[per_period + i];
+            for drho in [
+                periodic_all.particles().drho(),
+                periodic_cells.particles().drho(),
+            ] {
+                let d = (drho[i] - middle).abs();
+                assert!(d <= 1e-12 * scale, "particle {i}: {d:e}");
+            }
+        }
+        // The wrapped neighbours are there: particle 0 sees the last particles.
+        assert!(periodic_all
+            .neighbors()
+            .neighbors(0)
+            .contains(&(per_period as u32 - 1)));
+    }
+
+    #[test]
+    fn equations_without_pair_rates_refuse_a_periodic_box() {
+        let dx = 0.01;
+        let ring = PeriodicBox::new([0.0], [200.0 * dx], [true]).unwrap();
+        let equations = crate::CorrectedAcoustics::new(1.0, 340.0).unwrap();
+        let built = SimulationBuilder::new(
+            ring_particles(200, 1, dx),
+            equations,
+            NoSource,
+            1.3 * dx,
+            1e-6,
+        )
+        .domain(ring)
+        .build();
+        assert!(matches!(
+            built,
+            Err(Error::InvalidParameter { name: "domain", .. })
+        ));
+    }
+
+    #[test]
+    fn a_periodic_box_smaller_than_the_search_diameter_is_an_error() {
+        let dx = 0.01;
+        let equations = LinearAcoustics::new(1.0, 340.0).unwrap();
+        let tiny = PeriodicBox::new([0.0], [5.0 * dx], [true]).unwrap();
+        let built = SimulationBuilder::new(
+            ring_particles(5, 1, dx),
+            equations,
+            NoSource,
+            1.3 * dx,
+            1e-6,
+        )
+        .domain(tiny)
+        .build();
+        assert!(matches!(
+            built,
+            Err(Error::InvalidParameter { name: "radius", .. })
+        ));
     }
 }

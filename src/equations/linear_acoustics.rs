@@ -1,6 +1,6 @@
 //! The paper's SPH form of the linearised acoustic equations, eqs (10)-(12).
 
-use super::AcousticEquations;
+use super::{AcousticEquations, PairContext};
 use crate::error::{positive, Result};
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;
@@ -79,6 +79,33 @@ impl<T: Real> LinearAcoustics<T> {
     }
 }
 
+/// Rates below this magnitude are returned as zero by the pair-based loops:
+/// `T::min_positive_value() / T::epsilon()`, about `1.0e-292` for `f64` and `9.9e-32` for
+/// `f32`.
+///
+/// Ahead of the wave the SPH precursor decays through the subnormal range, and every
+/// arithmetic operation on a subnormal costs a microcode assist (about a hundred times a
+/// normal one on current x86 cores): in the paper's base case that doubled the cost of
+/// the rate loops. Flushing rates this small keeps every field either zero or normal
+/// (`dt` times a flushed rate is still far above the subnormal range). The change to the
+/// answer is below `1e-292` in absolute terms, nearly 300 orders of magnitude below
+/// round-off on any acoustic field; the full-row methods do not flush.
+#[inline(always)]
+pub fn flush_threshold<T: Real>() -> T {
+    T::min_positive_value() / T::epsilon()
+}
+
+/// Dot product that starts from the first product instead of adding it to zero (the
+/// same value, except that `-0` stays `-0`; one dependent addition fewer per pair).
+#[inline(always)]
+fn dot_nonzero<T: Real, const D: usize>(a: &[T; D], b: &[T; D]) -> T {
+    let mut sum = a[0] * b[0];
+    for k in 1..D {
+        sum = sum + a[k] * b[k];
+    }
+    sum
+}
+
 impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
     #[inline(always)]
     fn pressure(&self, drho: T) -> T {
@@ -87,6 +114,10 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
 
     fn advects(&self) -> bool {
         self.linearisation == Linearisation::Paper
+    }
+
+    fn supports_periodic(&self) -> bool {
+        true
     }
 
     fn density_rate<K: Kernel<T, D>>(
@@ -165,5 +196,516 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
             }
         }
         pairs
+    }
+
+    /// Once per pair: with $s_{ij} = \mathbf u_{ij} \cdot \nabla_i W_{ij} = s_{ji}$, row `i`
+    /// gains $(m_j/\rho_j) s_{ij}$ and row `j` gains $(m_i/\rho_i) s_{ij}$. Rows receive
+    /// their terms in ascending `j`, as in the full-row loop, so the sums round the same
+    /// way.
+    fn density_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [T],
+    ) -> u64 {
+        let (u, drho, mass, role) = (
+            particles.u(),
+            particles.drho(),
+            particles.mass(),
+            particles.role(),
+        );
+        let n = particles.len();
+        // m_k / rho_k of every particle.
+        scratch.clear();
+        scratch.extend((0..n).map(|k| mass[k] / self.density(drho[k])));
+        let out = &mut out[..n];
+        let pairs = context.pairs;
+        assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        #[cfg(feature = "parallel")]
+        if use_parallel(pairs.pair_count()) {
+            parallel::density_rate(self, particles, pairs, scratch, out);
+            return pairs.fluid_entries();
+        }
+        let volume = &scratch[..n];
+        out.fill(T::zero());
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let mut e = 0;
+        for i in 0..n {
+            let end = offsets[i + 1];
+            if e == end {
+                continue;
+            }
+            let (ui, vi) = (u[i], volume[i]);
+            let mut sum_i = out[i];
+            while e < end {
+                // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
+                // `PairList::build` guarantees every index is `< pairs.len() == n`, the
+                // length of `u`, `volume` and `out`.
+                let (j, grad, uj, vj) = unsafe {
+                    let j = *indices.get_unchecked(e) as usize;
+                    (
+                        j,
+                        grads.get_unchecked(e),
+                        u.get_unchecked(j),
+                        *volume.get_unchecked(j),
+                    )
+                };
+                let s = dot_nonzero(&sub(&ui, uj), grad);
+                sum_i = sum_i + vj * s;
+                // SAFETY: as above, `j < n`.
+                let out_j = unsafe { out.get_unchecked_mut(j) };
+                *out_j = *out_j + vi * s;
+                e += 1;
+            }
+            out[i] = sum_i;
+        }
+        let tiny = flush_threshold::<T>();
+        for k in 0..n {
+            let rate = self.density(drho[k]) * out[k];
+            out[k] = if role[k] == Role::Fluid && rate.abs() >= tiny {
+                rate
+            } else {
+                T::zero()
+            };
+        }
+        pairs.fluid_entries()
+    }
+
+    /// Once per pair: the force factor $m_j (p_i/\rho_i^2 + p_j/\rho_j^2)$ acts along
+    /// $-\nabla_i W_{ij}$ on `i` and along $+\nabla_i W_{ij}$ on `j`.
+    fn velocity_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [[T; D]],
+    ) -> u64 {
+        let (drho, mass, role) = (particles.drho(), particles.mass(), particles.role());
+        let n = particles.len();
+        // p_k / rho_k^2 of every particle.
+        scratch.clear();
+        scratch.extend((0..n).map(|k| {
+            let rho = self.density(drho[k]);
+            AcousticEquations::<T, D>::pressure(self, drho[k]) / (rho * rho)
+        }));
+        let out = &mut out[..n];
+        let pairs = context.pairs;
+        assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        #[cfg(feature = "parallel")]
+        if use_parallel(pairs.pair_count()) {
+            parallel::velocity_rate(particles, pairs, scratch, out);
+            return pairs.fluid_entries();
+        }
+        let p_over_rho2 = &scratch[..n];
+        out.fill([T::zero(); D]);
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let mut e = 0;
+        for i in 0..n {
+            let end = offsets[i + 1];
+            if e == end {
+                continue;
+            }
+            let (pi, mi) = (p_over_rho2[i], mass[i]);
+            let mut acc_i = out[i];
+            while e < end {
+                // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
+                // `PairList::build` guarantees every index is `< pairs.len() == n`, the
+                // length of `p_over_rho2`, `mass` and `out`.
+                let (j, grad, pj, mj) = unsafe {
+                    let j = *indices.get_unchecked(e) as usize;
+                    (
+                        j,
+                        grads.get_unchecked(e),
+                        *p_over_rho2.get_unchecked(j),
+                        *mass.get_unchecked(j),
+                    )
+                };
+                let factor_i = mj * (pi + pj);
+                let factor_j = mi * (pj + pi);
+                // SAFETY: as above, `j < n`.
+                let out_j = unsafe { out.get_unchecked_mut(j) };
+                for k in 0..D {
+                    acc_i[k] = acc_i[k] - factor_i * grad[k];
+                    out_j[k] = out_j[k] + factor_j * grad[k];
+                }
+                e += 1;
+            }
+            out[i] = acc_i;
+        }
+        let tiny = flush_threshold::<T>();
+        for k in 0..n {
+            if role[k] != Role::Fluid {
+                out[k] = [T::zero(); D];
+            } else {
+                for v in out[k].iter_mut() {
+                    if v.abs() < tiny {
+                        *v = T::zero();
+                    }
+                }
+            }
+        }
+        pairs.fluid_entries()
+    }
+}
+
+#[cfg(all(test, feature = "parallel"))]
+thread_local! {
+    /// Lets a test run the serial loops on a large list, to compare them.
+    static FORCE_SERIAL: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
+}
+
+/// Whether a pair list of this length goes to the parallel loops.
+#[cfg(feature = "parallel")]
+#[inline]
+fn use_parallel(pair_count: usize) -> bool {
+    #[cfg(test)]
+    if FORCE_SERIAL.with(|f| f.get()) {
+        return false;
+    }
+    pair_count >= crate::neighbor::PARALLEL_MIN_PAIRS
+}
+
+/// The pair-based rates in parallel over fixed blocks of rows.
+///
+/// The rows are cut into blocks of [`PairList::block_rows`] (a property of the list,
+/// not of the thread count), wide enough that a block's pairs reach only into itself
+/// and the next block. Each block runs the serial scatter loop into its own rows and
+/// into an overflow buffer for the next block; then every row adds the overflow of the
+/// block before it. Every sum is formed in the same order whatever the number of
+/// threads, so the rates are bitwise independent of it; they differ from the serial
+/// loop only by where the sums are split (round-off).
+#[cfg(feature = "parallel")]
+mod parallel {
+    use super::{dot_nonzero, flush_threshold, LinearAcoustics};
+    use crate::neighbor::PairList;
+    use crate::particles::{Particles, Role};
+    use crate::scalar::{sub, Real};
+    use rayon::prelude::*;
+
+    pub(super) fn density_rate<T: Real, const D: usize>(
+        eq: &LinearAcoustics<T>,
+        particles: &Particles<T, D>,
+        pairs: &PairList<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [T],
+    ) {
+        let n = particles.len();
+        let (u, drho, role) = (particles.u(), particles.drho(), particles.role());
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let b = pairs.block_rows();
+        // [m/rho of every particle | overflow of every block into the next]
+        scratch.resize(2 * n, T::zero());
+        let (volume, overflow) = scratch.split_at_mut(n);
+        let volume = &*volume;
+        out.par_chunks_mut(b)
+            .zip(overflow.par_chunks_mut(b))
+            .enumerate()
+            .for_each(|(block, (own, next))| {
+                let r0 = block * b;
+                let r1 = r0 + own.len();
+                own.fill(T::zero());
+                next.fill(T::zero());
+                for i in r0..r1 {
+                    let (ui, vi) = (u[i], volume[i]);
+                    let mut sum_i = own[i - r0];
+                    for e in offsets[i]..offsets[i + 1] {
+                        let j = indices[e] as usize;
+                        let s = dot_nonzero(&sub(&ui, &u[j]), &grads[e]);
+                        sum_i = sum_i + volume[j] * s;
+                        let slot = if j < r1 {
+                            &mut own[j - r0]
+                        } else {
+                            &mut next[j - r1]
+                        };
+                        *slot = *slot + vi * s;
+                    }
+                    own[i - r0] = sum_i;
+                }
+            });
+        let overflow = &*overflow;
+        let tiny = flush_threshold::<T>();
+        out.par_chunks_mut(b).enumerate().for_each(|(block, own)| {
+            let r0 = block * b;
+            for (m, out_k) in own.iter_mut().enumerate() {
+                let k = r0 + m;
+                let mut sum = *out_k;
+                if block > 0 {
+                    sum = sum + overflow[(block - 1) * b + m];
+                }
+                let rate = eq.density(drho[k]) * sum;
+                *out_k = if role[k] == Role::Fluid && rate.abs() >= tiny {
+                    rate
+                } else {
+                    T::zero()
+                };
+            }
+        });
+    }
+
+    pub(super) fn velocity_rate<T: Real, const D: usize>(
+        particles: &Particles<T, D>,
+        pairs: &PairList<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [[T; D]],
+    ) {
+        let n = particles.len();
+        let (mass, role) = (particles.mass(), particles.role());
+        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let b = pairs.block_rows();
+        // [p/rho^2 of every particle | overflow (D per row) of every block into the next]
+        scratch.resize(n + n * D, T::zero());
+        let (p_over_rho2, overflow) = scratch.split_at_mut(n);
+        let p_over_rho2 = &*p_over_rho2;
+        out.par_chunks_mut(b)
+            .zip(overflow.par_chunks_mut(b * D))
+            .enumerate()
+            .for_each(|(block, (own, next))| {
+                let r0 = block * b;
+                let r1 = r0 + own.len();
+                own.fill([T::zero(); D]);
+                next.fill(T::zero());
+                for i in r0..r1 {
+                    let (pi, mi) = (p_over_rho2[i], mass[i]);
+                    let mut acc_i = own[i - r0];
+                    for e in offsets[i]..offsets[i + 1] {
+                        let j = indices[e] as usize;
+                        let grad = &grads[e];
+                        let pj = p_over_rho2[j];
+                        let factor_i = mass[j] * (pi + pj);
+                        let factor_j = mi * (pj + pi);
+                        for k in 0..D {
+                            acc_i[k] = acc_i[k] - factor_i * grad[k];
+                        }
+                        if j < r1 {
+                            let out_j = &mut own[j - r0];
+                            for k in 0..D {
+                                out_j[k] = out_j[k] + factor_j * grad[k];
+                            }
+                        } else {
+                            let base = (j - r1) * D;
+                            for k in 0..D {
+                                next[base + k] = next[base + k] + factor_j * grad[k];
+                            }
+                        }
+                    }
+                    own[i - r0] = acc_i;
+                }
+            });
+        let overflow = &*overflow;
+        let tiny = flush_threshold::<T>();
+        out.par_chunks_mut(b).enumerate().for_each(|(block, own)| {
+            let r0 = block * b;
+            for (m, out_k) in own.iter_mut().enumerate() {
+                if role[r0 + m] != Role::Fluid {
+                    *out_k = [T::zero(); D];
+                    continue;
+                }
+                if block > 0 {
+                    let base = ((block - 1) * b + m) * D;
+                    for k in 0..D {
+                        out_k[k] = out_k[k] + overflow[base + k];
+                    }
+                }
+                for v in out_k.iter_mut() {
+                    if v.abs() < tiny {
+                        *v = T::zero();
+                    }
+                }
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::CubicSpline;
+    use crate::neighbor::{AllPairs, NeighborSearch, Open, PairList};
+
+    /// A deterministic scatter of particles in `[0, 1)^D` with mixed roles and fields.
+    fn scene<const D: usize>(n: usize, seed: u64) -> Particles<f64, D> {
+        let mut state = seed;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let x: Vec<[f64; D]> = (0..n).map(|_| core::array::from_fn(|_| next())).collect();
+        let u: Vec<[f64; D]> = (0..n)
+            .map(|_| core::array::from_fn(|_| next() - 0.5))
+            .collect();
+        let drho = (0..n).map(|_| 0.01 * (next() - 0.5)).collect();
+        let mass = (0..n).map(|_| 0.5 + next()).collect();
+        let role = (0..n)
+            .map(|_| {
+                if next() < 0.3 {
+                    Role::Driven
+                } else {
+                    Role::Fluid
+                }
+            })
+            .collect();
+        Particles::new(x, u, drho, mass, role).unwrap()
+    }
+
+    fn pair_rates_match_full_rows<const D: usize>(linearisation: Linearisation) {
+        let eq = LinearAcoustics::new(1.2, 340.0)
+            .unwrap()
+            .with_linearisation(linearisation);
+        let particles = scene::<D>(300, 7 + D as u64);
+        let h = 0.12;
+        let mut full = NeighborList::new();
+        AllPairs.find(particles.x(), 2.1 * h, &mut full);
+        let mut pairs = PairList::new();
+        pairs.build(&full, particles.role());
+        pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+        let context = PairContext {
+            kernel: &CubicSpline,
+            h,
+            neighbors: &full,
+            pairs: &pairs,
+        };
+        let n = particles.len();
+        let mut scratch = Vec::new();
+        let (mut a, mut b) = (vec![0.0; n], vec![1.0; n]);
+        let count_a = eq.density_rate(&CubicSpline, h, &particles, &full, &mut a);
+        let count_b = eq.density_rate_pairs(&context, &particles, &mut scratch, &mut b);
+        assert_eq!(count_a, count_b);
+        let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for i in 0..n {
+            assert!(
+                (a[i] - b[i]).abs() <= 1e-13 * scale,
+                "drho rate {i}: {} vs {}",
+                a[i],
+                b[i]
+            );
+        }
+        let (mut a, mut b) = (vec![[0.0; D]; n], vec![[1.0; D]; n]);
+        let count_a = eq.velocity_rate(&CubicSpline, h, &particles, &full, &mut a);
+        let count_b = eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut b);
+        assert_eq!(count_a, count_b);
+        let scale = a.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for i in 0..n {
+            for k in 0..D {
+                assert!(
+                    (a[i][k] - b[i][k]).abs() <= 1e-13 * scale,
+                    "u rate {i}: {:?} vs {:?}",
+                    a[i],
+                    b[i]
+                );
+            }
+            if particles.role()[i] == Role::Driven {
+                assert_eq!(b[i], [0.0; D]);
+            }
+        }
+    }
+
+    /// The parallel pair loops give bitwise the same rates on 1, 2 and 3 threads, and
+    /// agree with the serial loop and the full rows to round-off. The list is long
+    /// enough for the parallel path.
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn parallel_rates_are_bitwise_independent_of_the_thread_count() {
+        use crate::neighbor::CellList;
+        let eq = LinearAcoustics::new(1.2, 340.0).unwrap();
+        // A jittered lattice in row order (the parallel blocks need a spatial order).
+        let random = scene::<2>(12_100, 3);
+        let side = 110;
+        let x = (0..side * side)
+            .map(|m| {
+                let jitter = random.x()[m];
+                [
+                    ((m % side) as f64 + 0.3 * jitter[0]) / side as f64,
+                    ((m / side) as f64 + 0.3 * jitter[1]) / side as f64,
+                ]
+            })
+            .collect();
+        let particles = Particles::new(
+            x,
+            random.u().to_vec(),
+            random.drho().to_vec(),
+            random.mass().to_vec(),
+            random.role().to_vec(),
+        )
+        .unwrap();
+        let h = 1.3 / side as f64;
+        let mut full = NeighborList::new();
+        CellList::new().find(particles.x(), 2.1 * h, &mut full);
+        let mut pairs = PairList::new();
+        pairs.build(&full, particles.role());
+        assert!(pairs.pair_count() >= crate::neighbor::PARALLEL_MIN_PAIRS);
+        let n = particles.len();
+        let run = |threads: usize, serial: bool| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                FORCE_SERIAL.with(|f| f.set(serial));
+                let mut pairs = pairs.clone();
+                pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+                let context = PairContext {
+                    kernel: &CubicSpline,
+                    h,
+                    neighbors: &full,
+                    pairs: &pairs,
+                };
+                let mut scratch = Vec::new();
+                let (mut a, mut b) = (vec![0.0; n], vec![[0.0; 2]; n]);
+                eq.density_rate_pairs(&context, &particles, &mut scratch, &mut a);
+                eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut b);
+                FORCE_SERIAL.with(|f| f.set(false));
+                (a, b, pairs.gradients().to_vec())
+            })
+        };
+        let serial = run(1, true);
+        let one = run(1, false);
+        assert!(pairs.block_rows() * 2 < n, "several blocks");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let bits2 = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for threads in [2, 3] {
+            let parallel = run(threads, false);
+            assert_eq!(bits(&one.0), bits(&parallel.0));
+            assert_eq!(bits2(&one.1), bits2(&parallel.1));
+            assert_eq!(one.2, parallel.2);
+        }
+        assert_eq!(serial.2, one.2, "gradients are a map: bitwise serial");
+        let scale = serial.0.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(serial
+            .0
+            .iter()
+            .zip(&one.0)
+            .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
+        let scale = serial
+            .1
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(serial
+            .1
+            .iter()
+            .flatten()
+            .zip(one.1.iter().flatten())
+            .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
+        let mut reference = vec![0.0; n];
+        eq.density_rate(&CubicSpline, h, &particles, &full, &mut reference);
+        let scale = reference.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(reference
+            .iter()
+            .zip(&serial.0)
+            .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
+    }
+
+    #[test]
+    fn pair_rates_equal_full_row_rates_1d_2d_3d() {
+        for lin in [Linearisation::Paper, Linearisation::Strict] {
+            pair_rates_match_full_rows::<1>(lin);
+            pair_rates_match_full_rows::<2>(lin);
+            pair_rates_match_full_rows::<3>(lin);
+        }
     }
 }

@@ -1,0 +1,330 @@
+//! Half neighbour lists with the kernel gradient of every pair: what the rate loops read.
+
+use super::{Domain, NeighborList};
+use crate::kernel::Kernel;
+use crate::particles::Role;
+use crate::scalar::{dot, Real};
+
+/// Every interacting pair once (`j > i`, compressed rows), with the kernel gradient
+/// $\nabla_i W_{ij}$ at the positions it was last updated for.
+///
+/// Built from a full [`NeighborList`]; a pair is kept when at least one of its particles
+/// is [`Role::Fluid`] (two driven particles never need each other's rates). Because the
+/// gradient is antisymmetric, $\nabla_j W_{ji} = -\nabla_i W_{ij}$, a symmetric
+/// formulation evaluates each pair once and adds its contribution to both rows. The
+/// gradients are updated once per change of positions and then serve every rate
+/// evaluation at those positions (for the leap-frog: the velocity rate at the end of a
+/// step and the density rate at the start of the next).
+///
+/// Memory: 4 bytes of index and `D` scalars of gradient per pair.
+///
+/// ```
+/// use sph_acoustics::*;
+///
+/// let x = [[0.0_f64], [0.1], [0.2]];
+/// let role = [Role::Driven, Role::Fluid, Role::Driven];
+/// let mut full = NeighborList::new();
+/// AllPairs.find(&x, 0.25, &mut full);
+/// let mut pairs = PairList::<f64, 1>::new();
+/// pairs.build(&full, &role);
+/// // (0, 2) joins two driven particles and is left out.
+/// assert_eq!(pairs.row(0).0, &[1]);
+/// assert_eq!(pairs.row(1).0, &[2]);
+/// assert_eq!(pairs.pair_count(), 2);
+/// pairs.update_gradients(&CubicSpline, 0.1, &Open, &x);
+/// let g = pairs.row(0).1[0];
+/// // W falls with distance, so grad_0 W_01 = (x_0 - x_1)/r dW/dr points towards particle 1.
+/// assert!(g[0] > 0.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairList<T, const D: usize> {
+    offsets: Vec<usize>,
+    firsts: Vec<u32>,
+    indices: Vec<u32>,
+    gradients: Vec<[T; D]>,
+    fluid_entries: u64,
+    /// Rows per block of the parallel loops (`parallel` feature); see
+    /// [`block_rows`](Self::block_rows).
+    #[cfg(feature = "parallel")]
+    block_rows: usize,
+}
+
+/// Pair lists at least this long are processed in parallel (`parallel` feature).
+#[cfg(feature = "parallel")]
+pub const PARALLEL_MIN_PAIRS: usize = 1 << 14;
+
+/// The smallest block of rows of the parallel rate loops (`parallel` feature).
+#[cfg(feature = "parallel")]
+pub const PARALLEL_MIN_BLOCK_ROWS: usize = 2048;
+
+impl<T: Real, const D: usize> Default for PairList<T, D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const D: usize> PairList<T, D> {
+    /// An empty list.
+    pub fn new() -> Self {
+        Self {
+            offsets: vec![0],
+            firsts: Vec::new(),
+            indices: Vec::new(),
+            gradients: Vec::new(),
+            fluid_entries: 0,
+            #[cfg(feature = "parallel")]
+            block_rows: 1,
+        }
+    }
+
+    /// Rebuilds the half rows from a full list and the particle roles, keeping memory.
+    /// The gradients are zero until [`update_gradients`](Self::update_gradients).
+    ///
+    /// Every index it stores is below [`len`](Self::len) (the rate loops rely on it).
+    ///
+    /// # Panics
+    /// If `role` does not have one entry per row, or a row names a particle beyond the
+    /// last row.
+    pub fn build(&mut self, full: &NeighborList, role: &[Role]) {
+        let n = full.len();
+        assert_eq!(role.len(), n, "one role per neighbour-list row");
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.firsts.clear();
+        self.indices.clear();
+        self.fluid_entries = 0;
+        for i in 0..n {
+            let row = full.neighbors(i);
+            let fluid_i = role[i] == Role::Fluid;
+            if fluid_i {
+                self.fluid_entries += row.len() as u64;
+            }
+            // Rows are ascending: the half row is a suffix.
+            let start = row.partition_point(|&j| (j as usize) <= i);
+            for &j in &row[start..] {
+                // Indexing `role` checks `j < n`.
+                if role[j as usize] == Role::Fluid || fluid_i {
+                    self.firsts.push(i as u32);
+                    self.indices.push(j);
+                }
+            }
+            self.offsets.push(self.indices.len());
+        }
+        self.gradients.clear();
+        self.gradients.resize(self.indices.len(), [T::zero(); D]);
+        #[cfg(feature = "parallel")]
+        {
+            // The widest reach of a row, j - i, sets the block: with blocks at least twice
+            // as wide, a block's rows only reach into itself and the next block.
+            let bandwidth = self
+                .firsts
+                .iter()
+                .zip(&self.indices)
+                .map(|(&i, &j)| (j - i) as usize)
+                .max()
+                .unwrap_or(0);
+            self.block_rows = (2 * bandwidth + 1).max(PARALLEL_MIN_BLOCK_ROWS);
+        }
+    }
+
+    /// Rows per block of the parallel rate loops (`parallel` feature): at least
+    /// [`PARALLEL_MIN_BLOCK_ROWS`] and more than twice the largest `j - i` of a pair, so
+    /// that a block's pairs reach only into itself and the next block. It depends on the
+    /// list alone, never on the number of threads.
+    #[cfg(feature = "parallel")]
+    pub fn block_rows(&self) -> usize {
+        self.block_rows
+    }
+
+    /// The first particle of every pair, in pair order.
+    pub fn firsts(&self) -> &[u32] {
+        &self.firsts
+    }
+
+    /// Evaluates $\nabla_i W_{ij}$ of every pair at positions `x` (m), with separations
+    /// from `domain`. In 1D the gradient is `sign(xij) dW/dr`, the same value as
+    /// [`Kernel::gradient`] without its division by `rij`.
+    ///
+    /// This is a map over the pairs with no reduction: on x86-64 CPUs with AVX2 it runs
+    /// a vectorised copy of the same loop (chosen at run time), which gives bitwise the
+    /// same gradients as the scalar one (no reassociation, no fused multiply-add).
+    ///
+    /// # Panics
+    /// If `x` does not have one position per row.
+    pub fn update_gradients<K, B>(&mut self, kernel: &K, h: T, domain: &B, x: &[[T; D]])
+    where
+        K: Kernel<T, D>,
+        B: Domain<T, D>,
+    {
+        assert_eq!(x.len(), self.len(), "one position per pair-list row");
+        #[cfg(feature = "parallel")]
+        if self.indices.len() >= PARALLEL_MIN_PAIRS {
+            use rayon::prelude::*;
+            const CHUNK: usize = 4096;
+            self.gradients
+                .par_chunks_mut(CHUNK)
+                .zip(self.firsts.par_chunks(CHUNK))
+                .zip(self.indices.par_chunks(CHUNK))
+                .for_each(|((g, f), j)| {
+                    // SAFETY: as below, on matching chunks of the three arrays.
+                    unsafe { gradients_dispatch(kernel, h, domain, x, f, j, g) }
+                });
+            return;
+        }
+        // SAFETY: `build` stores only indices `< len() == x.len()`.
+        unsafe {
+            gradients_dispatch(
+                kernel,
+                h,
+                domain,
+                x,
+                &self.firsts,
+                &self.indices,
+                &mut self.gradients,
+            )
+        };
+    }
+
+    /// Number of rows (particles).
+    pub fn len(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// `true` when the list has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The half row of particle `i`: neighbours `j > i` and the gradients
+    /// $\nabla_i W_{ij}$.
+    ///
+    /// # Panics
+    /// If `i >= self.len()`.
+    #[inline(always)]
+    pub fn row(&self, i: usize) -> (&[u32], &[[T; D]]) {
+        let (start, end) = (self.offsets[i], self.offsets[i + 1]);
+        (&self.indices[start..end], &self.gradients[start..end])
+    }
+
+    /// Number of pairs (each once).
+    pub fn pair_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Entries of the full list in the rows of fluid particles: the pair interactions
+    /// one evaluation of a rate counts (a pair of two fluid particles counts twice, as it
+    /// updates two rows).
+    pub fn fluid_entries(&self) -> u64 {
+        self.fluid_entries
+    }
+
+    /// Row offsets (`len() + 1` entries).
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// Neighbour indices, row after row.
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+
+    /// Gradients, in the order of [`indices`](Self::indices).
+    pub fn gradients(&self) -> &[[T; D]] {
+        &self.gradients
+    }
+}
+
+/// [`gradients_flat`], through the AVX2 copy where the CPU has it.
+///
+/// # Safety
+/// As [`gradients_flat`].
+#[inline(always)]
+unsafe fn gradients_dispatch<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2; the rest is forwarded from the caller.
+            unsafe { gradients_avx2(kernel, h, domain, x, firsts, indices, gradients) };
+            return;
+        }
+    }
+    // SAFETY: forwarded from the caller.
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) };
+}
+
+/// The gradient of every pair `(firsts[e], indices[e])`.
+///
+/// # Safety
+/// Every entry of `firsts` and `indices` must be `< x.len()`.
+#[inline(always)]
+unsafe fn gradients_flat<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    for ((g, &i), &j) in gradients.iter_mut().zip(firsts).zip(indices) {
+        // SAFETY: the caller guarantees both indices are in bounds.
+        let (xi, xj) = unsafe { (x.get_unchecked(i as usize), x.get_unchecked(j as usize)) };
+        *g = gradient(kernel, domain.xij(xi, xj), h);
+    }
+}
+
+/// [`gradients_flat`] compiled for AVX2.
+///
+/// # Safety
+/// As [`gradients_flat`], and the CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gradients_avx2<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    // SAFETY: forwarded from the caller.
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) }
+}
+
+/// $\nabla_i W_{ij}$ from the separation `xij`.
+#[inline(always)]
+fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, xij: [T; D], h: T) -> [T; D] {
+    if D == 1 {
+        // sqrt(x^2) == |x| exactly in IEEE arithmetic; the 1D gradient needs no division.
+        let r = xij[0].abs();
+        let dwdr = kernel.dw_dr(r, h);
+        // `dW/dr(0) = 0`, so the sign of a zero separation does not matter.
+        let mut g = [T::zero(); D];
+        g[0] = dwdr * xij[0].signum();
+        g
+    } else {
+        let rij = dot(&xij, &xij).sqrt();
+        kernel.gradient(xij, rij, h)
+    }
+}
