@@ -13,7 +13,7 @@
 mod common;
 
 use clap::Parser;
-use common::plot::{Mark, Plot, Series};
+use common::plot::{Legend, Mark, Plot, Series};
 use common::schemes::{CorrectionName, IntegratorName, KernelName, Scheme, SchemeVisitor};
 use common::wave_1d::{run_wave, WaveCase, WaveOutcome};
 use sph_acoustics::{AcousticEquations, Integrator, Kernel, Linearisation};
@@ -166,6 +166,7 @@ fn main() -> ExitCode {
         .log_log()
         .with(Series::new("simulation", points.clone(), Mark::LinePoints))
         .with(Series::new("second order", reference, Mark::Dashed))
+        .legend_at(Legend::UpperLeft)
         .write_png(&dir.join("convergence.png"), 900, 560)?;
         println!("wrote {}", dir.display());
         Ok(())

@@ -13,7 +13,7 @@
 mod common;
 
 use clap::Parser;
-use common::plot::{Mark, Plot, Series};
+use common::plot::{Legend, Mark, Plot, Series};
 use common::schemes::{
     CorrectionName, IntegratorName, KernelFn, KernelName, Scheme, SchemeVisitor,
 };
@@ -271,6 +271,7 @@ fn main() -> ExitCode {
             Mark::Dashed,
         ))
         .log_x_only()
+        .legend_at(Legend::LowerRight)
         .write_png(&dir.join("dispersion.png"), 900, 560)?;
         println!("wrote {}", dir.display());
         Ok(())
