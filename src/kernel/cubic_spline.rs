@@ -1,6 +1,6 @@
 //! The Monaghan-Lattanzio cubic spline (M4) kernel.
 
-use super::Kernel;
+use super::{powi_d, Kernel};
 use crate::scalar::Real;
 
 /// The cubic spline of Monaghan & Lattanzio (1985), support `2h`:
@@ -35,15 +35,6 @@ impl CubicSpline {
             2 => T::of(10.0 / 7.0) * T::FRAC_1_PI(),
             _ => T::FRAC_1_PI(),
         }
-    }
-}
-
-#[inline(always)]
-fn powi_d<T: Real, const D: usize>(h: T) -> T {
-    match D {
-        1 => h,
-        2 => h * h,
-        _ => h * h * h,
     }
 }
 

@@ -23,6 +23,16 @@ pub use wendland::{WendlandC2, WendlandC4};
 
 use crate::scalar::Real;
 
+/// `h^D` for the kernels' normalisation `sigma_D / h^D` (D = 1, 2, 3).
+#[inline(always)]
+pub(crate) fn powi_d<T: Real, const D: usize>(h: T) -> T {
+    match D {
+        1 => h,
+        2 => h * h,
+        _ => h * h * h,
+    }
+}
+
 /// A radial smoothing kernel in `D` dimensions.
 ///
 /// Implementations precompute their constants; the methods take the smoothing length `h`

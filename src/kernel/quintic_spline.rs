@@ -1,6 +1,6 @@
 //! The quintic spline (M6) kernel, support 3h.
 
-use super::Kernel;
+use super::{powi_d, Kernel};
 use crate::scalar::Real;
 
 /// The quintic spline of Morris (1996), support `3h`, $q = r/h$:
@@ -28,15 +28,6 @@ impl QuinticSpline {
             2 => T::of(7.0 / 478.0) * T::FRAC_1_PI(),
             _ => T::of(1.0 / 120.0) * T::FRAC_1_PI(),
         }
-    }
-}
-
-#[inline(always)]
-fn powi_d<T: Real, const D: usize>(h: T) -> T {
-    match D {
-        1 => h,
-        2 => h * h,
-        _ => h * h * h,
     }
 }
 

@@ -1,16 +1,7 @@
 //! Wendland C2 and C4 kernels (support 2h), free of the pairing instability.
 
-use super::Kernel;
+use super::{powi_d, Kernel};
 use crate::scalar::Real;
-
-#[inline(always)]
-fn powi_d<T: Real, const D: usize>(h: T) -> T {
-    match D {
-        1 => h,
-        2 => h * h,
-        _ => h * h * h,
-    }
-}
 
 /// The Wendland C2 kernel with support `2h`, $q = r/h$, $s = 1 - q/2$:
 ///
