@@ -1,7 +1,7 @@
 //! Linear acoustics with the kernel gradient correction (first-order consistent SPH).
 
-use super::{AcousticEquations, Linearisation};
-use crate::error::{positive, Result};
+use super::{AcousticEquations, LinearAcoustics, Linearisation};
+use crate::error::Result;
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;
 use crate::particles::{Particles, Role};
@@ -30,36 +30,28 @@ use crate::scalar::{dot, sub, Real};
 /// dimensions) falls back to the uncorrected gradient.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CorrectedAcoustics<T> {
-    rho0: T,
-    c0: T,
-    linearisation: Linearisation,
+    /// The medium, equation of state and density factors (shared with the standard form).
+    base: LinearAcoustics<T>,
 }
 
 impl<T: Real> CorrectedAcoustics<T> {
     /// Corrected equations with `rho0` (kg/m^D) and `c0` (m/s), both finite and positive,
     /// in the paper's linearisation.
     pub fn new(rho0: T, c0: T) -> Result<Self> {
-        positive("rho0", rho0.as_f64())?;
-        positive("c0", c0.as_f64())?;
         Ok(Self {
-            rho0,
-            c0,
-            linearisation: Linearisation::Paper,
+            base: LinearAcoustics::new(rho0, c0)?,
         })
     }
 
     /// The same equations with another [`Linearisation`].
     pub fn with_linearisation(mut self, linearisation: Linearisation) -> Self {
-        self.linearisation = linearisation;
+        self.base = self.base.with_linearisation(linearisation);
         self
     }
 
     #[inline(always)]
     fn density(&self, drho: T) -> T {
-        match self.linearisation {
-            Linearisation::Paper => self.rho0 + drho,
-            Linearisation::Strict => self.rho0,
-        }
+        self.base.density(drho)
     }
 
     /// `M_i^{-1}` for row `i` (identity where `M_i` is singular).
@@ -158,11 +150,11 @@ fn apply<T: Real, const D: usize>(m: &[[T; D]; D], v: [T; D]) -> [T; D] {
 impl<T: Real, const D: usize> AcousticEquations<T, D> for CorrectedAcoustics<T> {
     #[inline(always)]
     fn pressure(&self, drho: T) -> T {
-        self.c0 * self.c0 * drho
+        AcousticEquations::<T, D>::pressure(&self.base, drho)
     }
 
     fn advects(&self) -> bool {
-        self.linearisation == Linearisation::Paper
+        AcousticEquations::<T, D>::advects(&self.base)
     }
 
     fn density_rate<K: Kernel<T, D>>(

@@ -70,8 +70,9 @@ impl<T: Real> LinearAcoustics<T> {
         self.linearisation
     }
 
+    /// The density `rho0 + drho` (paper) or `rho0` (strict) that the factors use.
     #[inline(always)]
-    fn density(&self, drho: T) -> T {
+    pub(crate) fn density(&self, drho: T) -> T {
         match self.linearisation {
             Linearisation::Paper => self.rho0 + drho,
             Linearisation::Strict => self.rho0,
