@@ -352,3 +352,62 @@ impl Plot {
         Ok(())
     }
 }
+
+/// A scalar field on scattered points as a colour map: every point is a filled square
+/// of side `cell` (data units) coloured on a blue-white-red scale symmetric about zero,
+/// from `-scale` to `+scale`.
+pub fn write_field_png(
+    path: &Path,
+    title: &str,
+    points: &[(f64, f64, f64)],
+    cell: f64,
+    scale: f64,
+    (width, height): (u32, u32),
+) -> Result<(), Box<dyn Error>> {
+    register_font();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y, _) in points {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let half = 0.5 * cell;
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0 - half..x1 + half, y0 - half..y1 + half)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    let colour = |v: f64| {
+        let s = (v / scale).clamp(-1.0, 1.0);
+        let fade = |c: f64| (255.0 * (1.0 - c.abs())) as u8;
+        if s >= 0.0 {
+            RGBColor(255, fade(s), fade(s))
+        } else {
+            RGBColor(fade(s), fade(s), 255)
+        }
+    };
+    chart.draw_series(points.iter().map(|&(x, y, v)| {
+        Rectangle::new(
+            [(x - half, y - half), (x + half, y + half)],
+            colour(v).filled(),
+        )
+    }))?;
+    root.present()?;
+    Ok(())
+}
