@@ -256,6 +256,13 @@ pub struct SimulationBuilder<T, const D: usize, K, N, E, I, S, B = Open> {
     equations: E,
     integrator: I,
     source: S,
+    settings: BuilderSettings<T>,
+}
+
+/// The builder's settings that do not depend on its type parameters, so that the
+/// methods that swap a part carry them over in one move.
+#[derive(Debug, Clone)]
+struct BuilderSettings<T> {
     h: T,
     dt: T,
     t0: T,
@@ -278,13 +285,15 @@ impl<T: Real, const D: usize, E, S>
             equations,
             integrator: LeapFrog::new(),
             source,
-            h,
-            dt,
-            t0: T::zero(),
-            skin: None,
-            check_interval: 16,
-            safety: Safety::default(),
-            trim: Trim::none(),
+            settings: BuilderSettings {
+                h,
+                dt,
+                t0: T::zero(),
+                skin: None,
+                check_interval: 16,
+                safety: Safety::default(),
+                trim: Trim::none(),
+            },
         }
     }
 }
@@ -303,13 +312,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
-            h: self.h,
-            dt: self.dt,
-            t0: self.t0,
-            skin: self.skin,
-            check_interval: self.check_interval,
-            safety: self.safety,
-            trim: self.trim,
+            settings: self.settings,
         }
     }
 
@@ -326,13 +329,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
-            h: self.h,
-            dt: self.dt,
-            t0: self.t0,
-            skin: self.skin,
-            check_interval: self.check_interval,
-            safety: self.safety,
-            trim: self.trim,
+            settings: self.settings,
         }
     }
 
@@ -349,13 +346,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             equations: self.equations,
             integrator,
             source: self.source,
-            h: self.h,
-            dt: self.dt,
-            t0: self.t0,
-            skin: self.skin,
-            check_interval: self.check_interval,
-            safety: self.safety,
-            trim: self.trim,
+            settings: self.settings,
         }
     }
 
@@ -374,40 +365,34 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
-            h: self.h,
-            dt: self.dt,
-            t0: self.t0,
-            skin: self.skin,
-            check_interval: self.check_interval,
-            safety: self.safety,
-            trim: self.trim,
+            settings: self.settings,
         }
     }
 
     /// Verlet skin (m) added to the search radius; default `0.1 h`. Zero rebuilds the
     /// list after every move.
     pub fn skin(mut self, skin: T) -> Self {
-        self.skin = Some(skin);
+        self.settings.skin = Some(skin);
         self
     }
 
     /// Leaves out the particles `trim` names when the simulation is built (default:
     /// none); [`Simulation::original_indices`] maps the kept particles to the input.
     pub fn trim(mut self, trim: Trim<T>) -> Self {
-        self.trim = trim;
+        self.settings.trim = trim;
         self
     }
 
     /// Start time (s); default 0.
     pub fn start_time(mut self, t0: T) -> Self {
-        self.t0 = t0;
+        self.settings.t0 = t0;
         self
     }
 
     /// Steps between checks of the fields for non-finite values (default 16; the last
     /// step of a run is always checked).
     pub fn check_interval(mut self, steps: u64) -> Self {
-        self.check_interval = steps;
+        self.settings.check_interval = steps;
         self
     }
 
@@ -415,7 +400,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// [`StabilityCheck::Default`]: a growth factor 2 over 1000 steps of the fastest
     /// mode); [`StabilityCheck::Off`] skips the check.
     pub fn stability_check(mut self, check: StabilityCheck) -> Self {
-        self.safety.check = check;
+        self.settings.safety.check = check;
         self
     }
 
@@ -423,7 +408,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// given to [`new`](SimulationBuilder::new) (which must still be positive). Fails at
     /// [`build`](Self::build) for an integrator without a known amplification factor.
     pub fn dt_fraction(mut self, fraction: f64) -> Self {
-        self.safety.dt_fraction = Some(fraction);
+        self.settings.safety.dt_fraction = Some(fraction);
         self
     }
 
@@ -432,7 +417,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// [`DEFAULT_GROWTH_FACTOR`](crate::stability::DEFAULT_GROWTH_FACTOR) = 100; `None`
     /// disables the check, for example for a resonance that grows physically).
     pub fn growth_bound(mut self, factor: Option<f64>) -> Self {
-        self.safety.growth_factor = factor;
+        self.settings.safety.growth_factor = factor;
         self
     }
 
@@ -455,10 +440,10 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         S: Source<T, D>,
         B: Domain<T, D>,
     {
-        positive("h", self.h.as_f64())?;
-        positive("dt", self.dt.as_f64())?;
-        crate::error::finite("t0", self.t0.as_f64())?;
-        let skin = self.skin.unwrap_or(self.h * T::of(0.1));
+        positive("h", self.settings.h.as_f64())?;
+        positive("dt", self.settings.dt.as_f64())?;
+        crate::error::finite("t0", self.settings.t0.as_f64())?;
+        let skin = self.settings.skin.unwrap_or(self.settings.h * T::of(0.1));
         if !(skin.is_finite() && skin >= T::zero()) {
             return Err(Error::InvalidParameter {
                 name: "skin",
@@ -466,7 +451,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 reason: "must be finite and >= 0",
             });
         }
-        if self.check_interval == 0 {
+        if self.settings.check_interval == 0 {
             return Err(Error::InvalidParameter {
                 name: "check_interval",
                 value: 0.0,
@@ -479,7 +464,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             });
         }
         if let Some(b) = self.domain.periodic_box() {
-            b.check_radius(self.kernel.support_radius(self.h) + skin)?;
+            b.check_radius(self.kernel.support_radius(self.settings.h) + skin)?;
             if !self.equations.supports_periodic() {
                 return Err(Error::InvalidParameter {
                     name: "domain",
@@ -488,15 +473,15 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 });
             }
         }
-        let (particles, original_indices) = self.trim.apply(
+        let (particles, original_indices) = self.settings.trim.apply(
             self.particles,
-            self.kernel.support_radius(self.h) + skin,
+            self.kernel.support_radius(self.settings.h) + skin,
             &self.domain,
         )?;
         let mut system = SphSystem {
             particles,
             kernel: self.kernel,
-            h: self.h,
+            h: self.settings.h,
             search: self.search,
             domain: self.domain,
             neighbors: NeighborList::new(),
@@ -512,17 +497,22 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         system.rebuild_neighbors();
         let support = system.kernel.support_radius(system.h);
         check_pairs(&system.particles, &system.neighbors, system.h, support)?;
-        let (dt, limit) = choose_dt(&mut system, &self.integrator, self.dt, &self.safety)?;
-        let growth = GrowthGuard::new(self.safety.growth_factor, &system.particles);
-        system.drive(self.t0);
+        let (dt, limit) = choose_dt(
+            &mut system,
+            &self.integrator,
+            self.settings.dt,
+            &self.settings.safety,
+        )?;
+        let growth = GrowthGuard::new(self.settings.safety.growth_factor, &system.particles);
+        system.drive(self.settings.t0);
         Ok(Simulation {
             system,
             integrator: self.integrator,
             original_indices,
-            t: self.t0,
+            t: self.settings.t0,
             dt,
             steps: 0,
-            check_interval: self.check_interval,
+            check_interval: self.settings.check_interval,
             limit,
             growth,
         })
