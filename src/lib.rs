@@ -52,6 +52,7 @@
 
 pub mod analytic;
 pub mod boundary;
+pub mod cylindrical_wave;
 pub mod equations;
 pub mod error;
 pub mod integrator;
@@ -61,16 +62,19 @@ pub mod neighbor;
 pub mod particles;
 pub mod probe;
 pub mod pulse;
+pub mod ramped_tone;
 pub mod scalar;
 pub mod scene;
 pub mod simulation;
 pub mod source;
+pub mod spherical_wave;
 pub mod split_source;
 pub mod stability;
 pub mod trim;
 
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
+pub use cylindrical_wave::CylindricalWave;
 pub use equations::{
     AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation, PairContext, PairState,
     PairwiseEquations,
@@ -85,10 +89,12 @@ pub use neighbor::{
 pub use particles::{FieldsMut, Particles, Role};
 pub use probe::Probes;
 pub use pulse::GaussianPulse;
+pub use ramped_tone::RampedTone;
 pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
+pub use spherical_wave::SphericalWave;
 pub use split_source::SplitSource;
 pub use stability::{GrowthBudget, StabilityCheck, StabilityLimit, Warning};
 pub use trim::Trim;
