@@ -21,3 +21,7 @@ pub use interference_1d::{Interference1d, InterferenceOutcome};
 mod sponge_tone_1d;
 
 pub use sponge_tone_1d::SpongeTone1d;
+
+mod point_source;
+
+pub use point_source::{PointSource, PointSourceOutcome};

@@ -1,0 +1,317 @@
+//! A point-like source radiating into open 2D or 3D space, against the exact radiated
+//! field (spherical wave in 3D, the 2D Green's function in 2D), transient included.
+//!
+//! ```text
+//! cargo run --release --example point_source -- --dim 3
+//! cargo run --release --example point_source -- --dim 2 --dx 0.025
+//! cargo run --release --example point_source -- --dim 2 --convergence   # three spacings, fitted order
+//! ```
+//!
+//! The scene is `sph_acoustics::scene::PointSource` (wavelength 1 m, source radius
+//! 0.35 m, a tone switched on over half a period, 2.25 periods, strictly linear
+//! equations, cell list, leap-frog at C 1, cubic spline at h/dx 1.3). Writes into `--out`: `field.csv`/`field.png` (the
+//! pressure at the end time in the plane z = 0, or the whole 2D domain),
+//! `profile.csv`/`profile.png` (p against r at the end time, SPH and exact),
+//! `microphones.csv`/`decay.png` (the peak |p| over the run at particles on rays from the
+//! centre, SPH and exact, with the analytic `a/r` (3D) or far-field `sqrt(a/r)` (2D)
+//! amplitude curve). The last line is `dim=.. rel_err=.. decay_measured=..
+//! decay_exact=.. decay_theory=.. amp_err=.. edge_p=.. dx=.. kernel=.. particles=..
+//! steps=.. wall_s=..` (and `order=..` with `--convergence`).
+
+mod common;
+
+use clap::Parser;
+use common::plot::{Legend, Mark, Plot, Series};
+use common::schemes::KernelName;
+use sph_acoustics::scene::{PointSource, PointSourceOutcome};
+use sph_acoustics::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// A point-like source in open 2D or 3D space against the exact radiated field.
+#[derive(Debug, Parser)]
+#[command(about, long_about = None)]
+struct Args {
+    /// Dimension: 2 or 3.
+    #[arg(long, allow_negative_numbers = true)]
+    dim: i64,
+    /// Particle spacing dx (m); the wavelength is 1 m. Default 1/40 (2D), 1/16 (3D).
+    #[arg(long, allow_negative_numbers = true)]
+    dx: Option<f64>,
+    /// Smoothing length over spacing, h/dx.
+    #[arg(long, default_value_t = 1.3, allow_negative_numbers = true)]
+    h_ratio: f64,
+    /// Courant number c0 dt / h (above 1 the builder's stability estimate runs).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    courant: f64,
+    /// Simulated time in wave periods.
+    #[arg(long, default_value_t = 2.25, allow_negative_numbers = true)]
+    periods: f64,
+    /// Duration of the switch-on ramp in periods.
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    ramp_periods: f64,
+    /// Source radius a (m).
+    #[arg(long, default_value_t = 0.35, allow_negative_numbers = true)]
+    source_radius: f64,
+    /// Smoothing kernel (cubic or wendland-c4; the others work too).
+    #[arg(long, value_enum, default_value_t = KernelName::Cubic)]
+    kernel: KernelName,
+    /// Also run at finer spacings and fit the order of rel_err: dx / 2^(1/2) and dx / 2
+    /// in 2D, 0.8 dx and 0.64 dx in 3D (dx / 2 would take 8 times the particles).
+    #[arg(long)]
+    convergence: bool,
+    /// Output folder (default out/point_source_<dim>d).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn run(args: &Args, dx: f64) -> Result<(PointSourceOutcome, f64)> {
+    let case = PointSource {
+        dx,
+        h_ratio: args.h_ratio,
+        courant: args.courant,
+        periods: args.periods,
+        source_radius: args.source_radius,
+        ramp_periods: args.ramp_periods,
+        ..PointSource::default()
+    };
+    let start = Instant::now();
+    let outcome = match (args.dim, args.kernel) {
+        (2, KernelName::Cubic) => case.run_2d_with::<f64, _>(CubicSpline),
+        (2, KernelName::WendlandC2) => case.run_2d_with::<f64, _>(WendlandC2),
+        (2, KernelName::WendlandC4) => case.run_2d_with::<f64, _>(WendlandC4),
+        (2, KernelName::Quintic) => case.run_2d_with::<f64, _>(QuinticSpline),
+        (_, KernelName::Cubic) => case.run_3d_with::<f64, _>(CubicSpline),
+        (_, KernelName::WendlandC2) => case.run_3d_with::<f64, _>(WendlandC2),
+        (_, KernelName::WendlandC4) => case.run_3d_with::<f64, _>(WendlandC4),
+        (_, KernelName::Quintic) => case.run_3d_with::<f64, _>(QuinticSpline),
+    }?;
+    Ok((outcome, start.elapsed().as_secs_f64()))
+}
+
+fn write_outputs(
+    args: &Args,
+    dir: &std::path::Path,
+    o: &PointSourceOutcome,
+    dx: f64,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let case = PointSource {
+        source_radius: args.source_radius,
+        ..PointSource::default()
+    };
+    let a = case.source_radius;
+    let periods = o.t_end * case.c0 / case.wavelength;
+    common::write_csv(
+        &dir.join("field.csv"),
+        &["x_m", "y_m", "p_pa"],
+        o.slice.iter().map(|&(x, y, p)| vec![x, y, p]),
+    )?;
+    common::write_csv(
+        &dir.join("profile.csv"),
+        &["r_m", "p_pa", "p_exact_pa"],
+        o.profile.iter().map(|&(r, p, e)| vec![r, p, e]),
+    )?;
+    // The analytic amplitude: exact a/r in 3D, the steady far field in 2D.
+    let analytic = |r: f64| {
+        if o.dim == 3 {
+            case.amplitude * a / r
+        } else {
+            case.amplitude * (a / r).sqrt()
+        }
+    };
+    common::write_csv(
+        &dir.join("microphones.csv"),
+        &["r_m", "ray", "peak_pa", "peak_exact_pa", "analytic_pa"],
+        o.microphones
+            .iter()
+            .map(|&(r, ray, p, e)| vec![r, ray as f64, p, e, analytic(r)]),
+    )?;
+    let plane = if o.dim == 3 {
+        " in the plane z = 0"
+    } else {
+        ""
+    };
+    common::plot::write_field_png(
+        &dir.join("field.png"),
+        &format!(
+            "{}D point source: p{plane} after {periods:.1} periods, dx {dx:.4} m (lambda 1 m)",
+            o.dim
+        ),
+        &o.slice,
+        dx,
+        o.profile.iter().map(|m| m.1.abs()).fold(0.0, f64::max),
+        (900, 860),
+    )?;
+    // Profile: the slice's fluid particles (3D) or a thinned set (2D), against the exact.
+    let slice_r: Vec<(f64, f64)> = o
+        .slice
+        .iter()
+        .map(|&(x, y, p)| ((x * x + y * y).sqrt(), p))
+        .filter(|&(r, _)| r >= a)
+        .collect();
+    let step = (slice_r.len() / 4000).max(1);
+    let mut exact: Vec<(f64, f64)> = o.profile.iter().map(|&(r, _, e)| (r, e)).collect();
+    exact.sort_by(|p, q| p.0.total_cmp(&q.0));
+    exact.dedup_by(|p, q| (p.0 - q.0).abs() < 1e-9);
+    Plot::new(
+        format!(
+            "{}D point source: p(r) at t = {periods:.1} periods (dx {dx:.4} m)",
+            o.dim
+        ),
+        "r (m)",
+        "p (Pa)",
+    )
+    .with(Series::new(
+        "SPH (particles)",
+        slice_r.into_iter().step_by(step).collect(),
+        Mark::Points,
+    ))
+    .with(Series::new("exact", exact, Mark::Line).with_color((0, 0, 0)))
+    .write_png(&dir.join("profile.png"), 1000, 600)?;
+    let mut plot = Plot::new(
+        format!(
+            "{}D point source: peak |p| over the run, fit {:.2}..{:.2} m: slope {:.3} (exact {:.3})",
+            o.dim, o.fit_range.0, o.fit_range.1, o.decay_measured, o.decay_exact
+        ),
+        "r (m)",
+        "peak |p| (Pa)",
+    )
+    .log_log()
+    .legend_at(Legend::LowerLeft);
+    let names = ["x axis", "xy diagonal", "xyz diagonal"];
+    let marks = [Mark::Points, Mark::Triangles, Mark::Crosses];
+    for ray in 0..o.dim.min(3) {
+        let pts: Vec<(f64, f64)> = o
+            .microphones
+            .iter()
+            .filter(|m| m.1 == ray && m.0 <= o.fit_range.1 + 0.5)
+            .map(|m| (m.0, m.2))
+            .collect();
+        plot = plot.with(Series::new(format!("SPH, {}", names[ray]), pts, marks[ray]));
+    }
+    let mut exact_peaks: Vec<(f64, f64)> = o
+        .microphones
+        .iter()
+        .filter(|m| m.0 <= o.fit_range.1 + 0.5)
+        .map(|m| (m.0, m.3))
+        .collect();
+    exact_peaks.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let r_max = o.fit_range.1 + 0.5;
+    let curve: Vec<(f64, f64)> = (0..=100)
+        .map(|i| {
+            let r = a + (r_max - a) * i as f64 / 100.0;
+            (r, analytic(r))
+        })
+        .collect();
+    let label = if o.dim == 3 {
+        "analytic A a / r"
+    } else {
+        "analytic far field A sqrt(a / r)"
+    };
+    plot = plot
+        .with(
+            Series::new("exact field, same samples", exact_peaks, Mark::Line).with_color((0, 0, 0)),
+        )
+        .with(Series::new(label, curve, Mark::Dashed).with_color((120, 120, 120)));
+    plot.write_png(&dir.join("decay.png"), 1000, 650)?;
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let dx = args.dx.unwrap_or(if args.dim == 2 {
+        1.0 / 40.0
+    } else {
+        1.0 / 16.0
+    });
+    let checks = [
+        ("--dim (2 or 3)", args.dim == 2 || args.dim == 3),
+        ("--dx (in (0, 0.25] m)", dx > 0.0 && dx <= 0.25),
+        (
+            "--h-ratio (> 0)",
+            args.h_ratio > 0.0 && args.h_ratio.is_finite(),
+        ),
+        (
+            "--courant (> 0)",
+            args.courant > 0.0 && args.courant.is_finite(),
+        ),
+        (
+            "--periods (> 0)",
+            args.periods > 0.0 && args.periods.is_finite(),
+        ),
+        (
+            "--ramp-periods (>= 0)",
+            args.ramp_periods >= 0.0 && args.ramp_periods.is_finite(),
+        ),
+        (
+            "--source-radius (> 0)",
+            args.source_radius > 0.0 && args.source_radius.is_finite(),
+        ),
+    ];
+    if let Some((name, _)) = checks.iter().find(|(_, ok)| !ok) {
+        eprintln!("error: {name} out of range");
+        return ExitCode::from(2);
+    }
+    let spacings: Vec<f64> = if args.convergence {
+        if args.dim == 2 {
+            vec![dx, dx / 2f64.sqrt(), dx / 2.0]
+        } else {
+            vec![dx, 0.8 * dx, 0.64 * dx]
+        }
+    } else {
+        vec![dx]
+    };
+    let mut outcomes = Vec::new();
+    for &dx in &spacings {
+        match run(&args, dx) {
+            Ok((o, wall_s)) => {
+                println!(
+                    "dx={dx:.5} particles={} steps={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} amp_err={:.3e} edge_p={:.2e} wall_s={wall_s:.3}",
+                    o.stats.particles, o.stats.steps, o.rel_err, o.decay_measured, o.decay_exact, o.amp_err, o.edge_p
+                );
+                outcomes.push((o, wall_s, dx));
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let (first, wall_s, dx) = &outcomes[0];
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("out/point_source_{}d", args.dim)));
+    let written = common::out_dir(&dir).and_then(|dir| write_outputs(&args, &dir, first, *dx));
+    if let Err(e) = written {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    println!("wrote {}", dir.display());
+    let order = if outcomes.len() > 1 {
+        let (a, b) = (&outcomes[0], &outcomes[outcomes.len() - 1]);
+        format!(
+            " order={:.3}",
+            (a.0.rel_err / b.0.rel_err).ln() / (a.2 / b.2).ln()
+        )
+    } else {
+        String::new()
+    };
+    println!(
+        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} kernel={} particles={} steps={} wall_s={:.3}{order}",
+        first.dim,
+        first.rel_err,
+        first.decay_measured,
+        first.decay_exact,
+        first.decay_theory,
+        first.amp_err,
+        first.edge_p,
+        dx,
+        args.kernel.name(),
+        first.stats.particles,
+        first.stats.steps,
+        wall_s
+    );
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,518 @@
+//! A point-like source radiating into open 2D or 3D space.
+
+use core::ops::ControlFlow;
+use std::collections::HashMap;
+
+use crate::cylindrical_wave::CylindricalWave;
+use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
+use crate::error::{positive, Error, Result};
+use crate::kernel::{CubicSpline, Kernel};
+use crate::neighbor::CellList;
+use crate::particles::{Particles, Role};
+use crate::ramped_tone::RampedTone;
+use crate::scalar::Real;
+use crate::simulation::{RunStats, SimulationBuilder};
+use crate::source::Source;
+use crate::spherical_wave::SphericalWave;
+use crate::stability::StabilityCheck;
+
+/// A point-like source in open space: the particles of a lattice (spacing `dx`, one at
+/// the centre's position, the centre at the origin) inside a ball (3D) or disc (2D) of
+/// radius `R`; those with `r < a` (the source region) are [`Role::Driven`] with the exact
+/// radiated field, [`SphericalWave`] in 3D, [`CylindricalWave`] in 2D, both switched on
+/// smoothly at `t = 0` ([`RampedTone`]) and exact from `t = 0`, so the SPH field is
+/// compared with the analytic one over the whole run, transient included. Only a shell
+/// of the source region one search radius (plus a spacing) deep is kept: deeper driven
+/// particles never meet a fluid particle. The fluid starts at rest (the exact field is
+/// zero for `r > a` at `t = 0`); `R = a + c0 t_end + 6 h`, so neither the wave nor
+/// SPH's precursor reaches the free outer edge by the end time (`edge_p` checks it).
+///
+/// Strictly linear acoustics (fixed particles), [`CellList`] search, leap-frog. With
+/// `courant <= 1` the builder's stability estimate is skipped (the leap-frog's lattice
+/// limit is C = 1.83 in 3D and 1.87 in 2D at h/dx 1.3 to 3.25, `docs/stability.md`; the
+/// run's growth guard stays on); above it the scene is checked as usual.
+///
+/// Measured: `rel_err`, the relative L2 error of the pressure over all fluid particles at
+/// the end time against the exact field; the peak `|p|` over the run (refined by a
+/// parabola through the samples) at "microphone" particles on rays from the centre
+/// (along x, the xy diagonal and in 3D the xyz diagonal), against the exact field sampled
+/// at the same times, and the decay exponent fitted to `ln peak` over `ln r` where the
+/// full amplitude has passed (from `a + h` to `a + c0 (t_end - T_r - T)`), for the
+/// SPH and the exact peaks; theory: -1 in 3D, -1/2 in the 2D far field.
+///
+/// ```
+/// use sph_acoustics::scene::PointSource;
+///
+/// // 2D, 20 particles per wavelength: coarse and quick.
+/// let case = PointSource { dx: 0.05, ..PointSource::default() };
+/// let out = case.run_2d::<f64>().unwrap();
+/// assert!(out.rel_err < 0.3, "{}", out.rel_err);
+/// assert!((out.decay_measured - out.decay_exact).abs() < 0.1);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointSource {
+    /// Wavelength (m).
+    pub wavelength: f64,
+    /// Particle spacing (m).
+    pub dx: f64,
+    /// `h / dx`.
+    pub h_ratio: f64,
+    /// Courant number `c0 dt / h`.
+    pub courant: f64,
+    /// Pressure amplitude (Pa) at the source radius: exact in 3D, of the steady far
+    /// field ([`CylindricalWave::far_field_amplitude`]) in 2D.
+    pub amplitude: f64,
+    /// Sound speed (m/s).
+    pub c0: f64,
+    /// Quiescent density (kg/m^D).
+    pub rho0: f64,
+    /// Source radius `a` (m): particles closer to the centre are driven.
+    pub source_radius: f64,
+    /// End time in periods.
+    pub periods: f64,
+    /// Ramp duration in periods (a whole number of half periods keeps the signal twice
+    /// continuously differentiable).
+    pub ramp_periods: f64,
+}
+
+impl Default for PointSource {
+    /// Wavelength 1 m, dx 1/16 m, h/dx 1.3 (the smallest smoothing error for the cubic
+    /// spline at coarse resolution; its lattice error sets a floor, `docs/accuracy.md`),
+    /// C 1.0 (the leap-frog's phase lead offsets part of the kernel's lag), 1 Pa,
+    /// c0 340 m/s, rho0 1.2, source radius 0.35 m, 2.25 periods with a ramp of half a
+    /// period: the cheapest case that still shows a full-amplitude region from
+    /// `a + h` to `a + 3 lambda / 4`.
+    fn default() -> Self {
+        Self {
+            wavelength: 1.0,
+            dx: 0.0625,
+            h_ratio: 1.3,
+            courant: 1.0,
+            amplitude: 1.0,
+            c0: 340.0,
+            rho0: 1.2,
+            source_radius: 0.35,
+            periods: 2.25,
+            ramp_periods: 0.5,
+        }
+    }
+}
+
+/// What a [`PointSource`] run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointSourceOutcome {
+    /// Dimension (2 or 3).
+    pub dim: usize,
+    /// Relative L2 error of the pressure over the fluid particles at the end time.
+    pub rel_err: f64,
+    /// Fitted exponent of the SPH peak amplitude over r (microphones in the fit range).
+    pub decay_measured: f64,
+    /// The same fit on the exact field sampled at the same times.
+    pub decay_exact: f64,
+    /// Theory: -1 (3D), -1/2 (2D far field).
+    pub decay_theory: f64,
+    /// Largest relative error of the peak amplitude over the microphones in the fit range.
+    pub amp_err: f64,
+    /// Radii (m) over which peaks are compared and fitted.
+    pub fit_range: (f64, f64),
+    /// Largest |p| (Pa) in the outer `6 h` of the domain at the end time (should be ~0).
+    pub edge_p: f64,
+    /// Microphones: `(r, ray, peak SPH, peak exact)` (m, ray index, Pa, Pa).
+    pub microphones: Vec<(f64, usize, f64, f64)>,
+    /// Per fluid particle at the end time: `(r, p, p_exact)` (m, Pa, Pa).
+    pub profile: Vec<(f64, f64, f64)>,
+    /// The plane `z = 0` (3D) or all particles (2D) at the end time: `(x, y, p)`.
+    pub slice: Vec<(f64, f64, f64)>,
+    /// Domain radius `R` (m).
+    pub domain_radius: f64,
+    /// End time (s).
+    pub t_end: f64,
+    /// Run statistics.
+    pub stats: RunStats,
+}
+
+/// A microphone's record: `(r, ray, peak SPH, peak exact)`.
+type Microphone = (f64, usize, f64, f64);
+
+/// Rays along which the microphones sit, as lattice steps.
+const RAYS: [[i64; 3]; 3] = [[1, 0, 0], [1, 1, 0], [1, 1, 1]];
+
+impl PointSource {
+    fn validate(&self, support: f64) -> Result<()> {
+        for (name, v) in [
+            ("wavelength", self.wavelength),
+            ("dx", self.dx),
+            ("h_ratio", self.h_ratio),
+            ("courant", self.courant),
+            ("amplitude", self.amplitude),
+            ("c0", self.c0),
+            ("rho0", self.rho0),
+            ("source_radius", self.source_radius),
+            ("periods", self.periods),
+        ] {
+            positive(name, v)?;
+        }
+        if !(self.ramp_periods >= 0.0 && self.ramp_periods.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "ramp_periods",
+                value: self.ramp_periods,
+                reason: "must be finite and >= 0",
+            });
+        }
+        if self.wavelength < 4.0 * self.dx {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "must be at most wavelength / 4",
+            });
+        }
+        if !(support.is_finite() && support > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "h_ratio",
+                value: self.h_ratio,
+                reason: "gives no finite kernel support",
+            });
+        }
+        if self.source_radius < support + 2.0 * self.dx {
+            return Err(Error::InvalidParameter {
+                name: "source_radius",
+                value: self.source_radius,
+                reason: "must exceed the kernel support plus two spacings (the driven shell)",
+            });
+        }
+        if self.periods <= self.ramp_periods + 1.25 {
+            return Err(Error::InvalidParameter {
+                name: "periods",
+                value: self.periods,
+                reason: "must exceed ramp_periods + 1.25 for a full-amplitude region",
+            });
+        }
+        Ok(())
+    }
+
+    fn period(&self) -> f64 {
+        self.wavelength / self.c0
+    }
+
+    fn omega(&self) -> f64 {
+        2.0 * core::f64::consts::PI / self.period()
+    }
+
+    fn tone<T: Real>(&self, amplitude: f64) -> Result<RampedTone<T>> {
+        RampedTone::new(
+            T::of(amplitude),
+            T::of(self.omega()),
+            T::of(self.ramp_periods * self.period()),
+        )
+    }
+
+    /// The exact 3D wave.
+    pub fn spherical_wave<T: Real>(&self) -> Result<SphericalWave<T>> {
+        SphericalWave::new(
+            self.tone(self.amplitude)?,
+            T::of(self.source_radius),
+            [T::zero(); 3],
+            T::of(self.c0),
+            T::of(self.rho0),
+        )
+    }
+
+    /// The exact 2D wave, its strength set so that the steady far field has the
+    /// amplitude `amplitude` at the source radius.
+    pub fn cylindrical_wave<T: Real>(&self) -> Result<CylindricalWave<T>> {
+        let q = CylindricalWave::strength_for(
+            self.amplitude,
+            self.source_radius,
+            self.omega(),
+            self.c0,
+            self.rho0,
+        );
+        CylindricalWave::new(
+            self.tone(q)?,
+            [T::zero(); 2],
+            T::of(self.c0),
+            T::of(self.rho0),
+        )
+    }
+
+    /// Runs the 3D case in scalar `T` with the cubic spline.
+    pub fn run_3d<T: Real>(&self) -> Result<PointSourceOutcome> {
+        self.run_3d_with::<T, _>(CubicSpline)
+    }
+
+    /// Runs the 2D case in scalar `T` with the cubic spline.
+    pub fn run_2d<T: Real>(&self) -> Result<PointSourceOutcome> {
+        self.run_2d_with::<T, _>(CubicSpline)
+    }
+
+    /// Runs the 3D case in scalar `T` with `kernel`.
+    pub fn run_3d_with<T: Real, K: Kernel<T, 3>>(&self, kernel: K) -> Result<PointSourceOutcome> {
+        self.validate(
+            kernel
+                .support_radius(T::of(self.h_ratio * self.dx))
+                .as_f64(),
+        )?;
+        let exact = self.spherical_wave::<f64>()?;
+        self.simulate(kernel, self.spherical_wave::<T>()?, -1.0, |r, t| {
+            exact.pressure(r, t)
+        })
+    }
+
+    /// Runs the 2D case in scalar `T` with `kernel`.
+    pub fn run_2d_with<T: Real, K: Kernel<T, 2>>(&self, kernel: K) -> Result<PointSourceOutcome> {
+        self.validate(
+            kernel
+                .support_radius(T::of(self.h_ratio * self.dx))
+                .as_f64(),
+        )?;
+        let exact = self.cylindrical_wave::<f64>()?;
+        self.simulate(kernel, self.cylindrical_wave::<T>()?, -0.5, |r, t| {
+            exact.pressure(r, t)
+        })
+    }
+
+    fn simulate<T, const D: usize, K, S>(
+        &self,
+        kernel: K,
+        source: S,
+        decay_theory: f64,
+        exact: impl Fn(f64, f64) -> f64,
+    ) -> Result<PointSourceOutcome>
+    where
+        T: Real,
+        K: Kernel<T, D>,
+        S: Source<T, D>,
+    {
+        let (dx, c0) = (self.dx, self.c0);
+        let h = self.h_ratio * dx;
+        let a = self.source_radius;
+        let period = self.period();
+        let t_end = self.periods * period;
+        let margin = 6.0 * h;
+        let domain_radius = a + c0 * t_end + margin;
+        let inner = a - (kernel.support_radius(T::of(h)).as_f64() + dx);
+        // Lattice points i dx, i in Z^D, with inner < r <= R.
+        let n = (domain_radius / dx).ceil() as i64;
+        let mut x = Vec::new();
+        let mut role = Vec::new();
+        let mut key = Vec::new(); // |i|^2, exact on the lattice: radius lookups
+        let mut index = [-n; D];
+        loop {
+            let i2: i64 = index.iter().map(|i| i * i).sum();
+            let r = (i2 as f64).sqrt() * dx;
+            if r > inner && r <= domain_radius {
+                x.push(index.map(|i| T::of(i as f64 * dx)));
+                role.push(if r < a { Role::Driven } else { Role::Fluid });
+                key.push(i2);
+            }
+            let mut k = 0;
+            loop {
+                if k == D {
+                    break;
+                }
+                index[k] += 1;
+                if index[k] <= n {
+                    break;
+                }
+                index[k] = -n;
+                k += 1;
+            }
+            if k == D {
+                break;
+            }
+        }
+        let particles = Particles::at_rest(x, T::of(self.rho0 * dx.powi(D as i32)), role)?;
+        let equations = LinearAcoustics::new(T::of(self.rho0), T::of(c0))?
+            .with_linearisation(Linearisation::Strict);
+        let check = if self.courant <= 1.0 {
+            StabilityCheck::Off
+        } else {
+            StabilityCheck::Default
+        };
+        let mut sim = SimulationBuilder::new(
+            particles,
+            equations,
+            source,
+            T::of(h),
+            T::of(self.courant * h / c0),
+        )
+        .kernel(kernel)
+        .search(CellList::new())
+        .skin(T::zero())
+        .stability_check(check)
+        .build()?;
+        // Microphones: fluid particles on the rays, by lattice index.
+        let on_ray = |p: &[T; D]| -> Option<usize> {
+            let idx: Vec<i64> = p.iter().map(|v| (v.as_f64() / dx).round() as i64).collect();
+            (0..D.min(RAYS.len())).find(|&ray| {
+                let step = RAYS[ray];
+                let m = idx[0];
+                m > 0 && (0..D).all(|k| idx[k] == step[k] * m)
+            })
+        };
+        let mics: Vec<(usize, usize)> = (0..sim.particles().len())
+            .filter(|&i| sim.particles().role()[i] == Role::Fluid)
+            .filter_map(|i| on_ray(&sim.particles().x()[i]).map(|ray| (i, ray)))
+            .collect();
+        let mut times = Vec::new();
+        let mut series: Vec<Vec<f64>> = vec![Vec::new(); mics.len()];
+        let stats = sim.run_with(T::of(t_end), |view| {
+            times.push(view.t.as_f64());
+            for (s, &(i, _)) in series.iter_mut().zip(&mics) {
+                let p = AcousticEquations::<T, D>::pressure(&equations, view.particles.drho()[i]);
+                s.push(p.as_f64());
+            }
+            ControlFlow::Continue(())
+        })?;
+        let t_end = sim.t().as_f64();
+        let fit_range = (a + h, a + c0 * (t_end - (self.ramp_periods + 1.0) * period));
+        let radius_of = |i: usize| {
+            sim.particles().x()[i]
+                .iter()
+                .map(|v| v.as_f64().powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let mut microphones = Vec::with_capacity(mics.len());
+        for (s, &(i, ray)) in series.iter().zip(&mics) {
+            let r = radius_of(i);
+            let exact_series: Vec<f64> = times.iter().map(|&t| exact(r, t)).collect();
+            microphones.push((r, ray, refined_peak(s), refined_peak(&exact_series)));
+        }
+        let in_range: Vec<&Microphone> = microphones
+            .iter()
+            .filter(|m| m.0 >= fit_range.0 && m.0 <= fit_range.1)
+            .collect();
+        if in_range.len() < 3 {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: dx,
+                reason: "too coarse: fewer than 3 microphones where the full amplitude has passed",
+            });
+        }
+        let fit = |pick: &dyn Fn(&Microphone) -> f64| {
+            slope(in_range.iter().map(|m| (m.0.ln(), pick(m).ln())))
+        };
+        let decay_measured = fit(&|m| m.2);
+        let decay_exact = fit(&|m| m.3);
+        let amp_err = in_range
+            .iter()
+            .map(|m| (m.2 / m.3 - 1.0).abs())
+            .fold(0.0, f64::max);
+        // The exact field at the end time, once per lattice radius.
+        let mut cache: HashMap<i64, f64> = HashMap::new();
+        let mut profile = Vec::new();
+        let mut slice = Vec::new();
+        let (mut num, mut den, mut edge_p) = (0.0, 0.0, 0.0f64);
+        let original = sim.original_indices().to_vec();
+        for i in 0..sim.particles().len() {
+            let xi = sim.particles().x()[i];
+            let p = sim.pressure(i).as_f64();
+            if D < 3 || xi[2].as_f64().abs() < 0.25 * dx {
+                slice.push((xi[0].as_f64(), xi[1].as_f64(), p));
+            }
+            if sim.particles().role()[i] != Role::Fluid {
+                continue;
+            }
+            let r = radius_of(i);
+            let pe = *cache
+                .entry(key[original[i]])
+                .or_insert_with(|| exact(r, t_end));
+            num += (p - pe).powi(2);
+            den += pe * pe;
+            if r > domain_radius - margin {
+                edge_p = edge_p.max(p.abs());
+            }
+            profile.push((r, p, pe));
+        }
+        Ok(PointSourceOutcome {
+            dim: D,
+            rel_err: (num / den).sqrt(),
+            decay_measured,
+            decay_exact,
+            decay_theory,
+            amp_err,
+            fit_range,
+            edge_p,
+            microphones,
+            profile,
+            slice,
+            domain_radius,
+            t_end,
+            stats,
+        })
+    }
+}
+
+/// The largest `|value|` of a sampled series, refined by the parabola through the
+/// sample at the extreme and its two neighbours.
+fn refined_peak(series: &[f64]) -> f64 {
+    let Some((k, _)) = series
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    else {
+        return 0.0;
+    };
+    if k == 0 || k + 1 >= series.len() {
+        return series[k].abs();
+    }
+    let (a, b, c) = (series[k - 1], series[k], series[k + 1]);
+    let curvature = a - 2.0 * b + c;
+    if curvature == 0.0 {
+        return b.abs();
+    }
+    (b - (c - a).powi(2) / (8.0 * curvature)).abs()
+}
+
+/// Least-squares slope of `y` over `x`.
+fn slope(points: impl Iterator<Item = (f64, f64)>) -> f64 {
+    let pts: Vec<(f64, f64)> = points.collect();
+    let n = pts.len() as f64;
+    let (mx, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (sxy, sxx) = pts.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
+    });
+    sxy / sxx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refined_peak_of_a_sampled_sine() {
+        let s: Vec<f64> = (0..40)
+            .map(|i| 2.0 * (0.5 * i as f64 + 0.3).sin())
+            .collect();
+        assert!((refined_peak(&s) - 2.0).abs() < 5e-3);
+        assert!((slope([(0.0, 1.0), (1.0, -1.0), (2.0, -3.0)].into_iter()) + 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_input_is_refused() {
+        let ok = PointSource::default();
+        for bad in [
+            PointSource { dx: 0.0, ..ok },
+            PointSource { dx: -0.1, ..ok },
+            PointSource { dx: 0.3, ..ok },
+            PointSource {
+                source_radius: 0.1,
+                ..ok
+            },
+            PointSource { periods: 1.5, ..ok },
+            PointSource {
+                h_ratio: -1.0,
+                ..ok
+            },
+            PointSource {
+                courant: f64::NAN,
+                ..ok
+            },
+        ] {
+            assert!(bad.run_2d::<f64>().is_err(), "{bad:?}");
+        }
+    }
+}
