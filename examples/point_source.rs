@@ -135,7 +135,7 @@ fn write_outputs(
     common::plot::write_field_png(
         &dir.join("field.png"),
         &format!(
-            "{}D point source: p{plane} after {periods:.1} periods, dx {dx:.4} m (lambda 1 m)",
+            "{}D point source: p{plane} after {periods:.2} periods, dx {dx:.4} m (lambda 1 m)",
             o.dim
         ),
         &o.slice,
@@ -156,7 +156,7 @@ fn write_outputs(
     exact.dedup_by(|p, q| (p.0 - q.0).abs() < 1e-9);
     Plot::new(
         format!(
-            "{}D point source: p(r) at t = {periods:.1} periods (dx {dx:.4} m)",
+            "{}D point source: p(r) at t = {periods:.2} periods (dx {dx:.4} m)",
             o.dim
         ),
         "r (m)",
@@ -177,8 +177,7 @@ fn write_outputs(
         "r (m)",
         "peak |p| (Pa)",
     )
-    .log_log()
-    .legend_at(Legend::LowerLeft);
+    .legend_at(Legend::UpperRight);
     let names = ["x axis", "xy diagonal", "xyz diagonal"];
     let marks = [Mark::Points, Mark::Triangles, Mark::Crosses];
     for ray in 0..o.dim.min(3) {

@@ -32,7 +32,8 @@ const GAUSS5: [(f64, f64); 5] = [
 /// ([`RampedTone::max_omega`]) and at most an eighth of the width `sqrt(2 r / c0)` of
 /// the front factor; at the default 2 panels per radian
 /// the fields agree with a quadrature of twice as many panels to 1e-9 of their
-/// amplitude (unit tests). Cost: about `10 omega t` evaluations of `q'` per point.
+/// amplitude (unit tests). Cost: about `20 max_omega (t - r/c0)` evaluations of `q'`
+/// per point and time (five per panel).
 ///
 /// In steady state (after the switch-on, which leaves a slowly decaying tail) the wave
 /// tends to `p = (rho0 omega Q / 4) H0^(2)(k r) e^(i omega t)` for `q = Q sin(omega t)`;
