@@ -123,7 +123,7 @@ fn point_source_2d() {
 
 /// 3D at 13 particles per wavelength (h/dx 1.3, 320 000 particles): coarse, the phase lags
 /// (measured rel_err 0.463), yet the peak amplitude falls as 1/r within 0.1 in the exponent
-/// (measured -0.929; the SPH peaks are up to 10% high far out, see docs/validation.md).
+/// (measured -0.929; the SPH peaks are up to 10% off, see docs/validation.md).
 #[test]
 fn point_source_3d() {
     let out = PointSource {
