@@ -1,6 +1,6 @@
 //! Criterion bench of the paper's base case (Table 1: dx 0.04 m, C 0.05, t 0.1 s, the
 //! full domain, default kernel, search and integrator), build and run, with each search
-//! and with trimming.
+//! and with trimming (`Pipe1d`'s default).
 //!
 //! ```text
 //! cargo bench --bench base_case
@@ -17,7 +17,11 @@ fn base_case(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(5))
         .warm_up_time(Duration::from_millis(500));
-    let pipe = Pipe1d::table1();
+    // The paper's configuration simulates the whole domain.
+    let pipe = Pipe1d {
+        trim: false,
+        ..Pipe1d::table1()
+    };
     group.bench_function("all_pairs", |b| {
         b.iter(|| {
             let mut sim = pipe.build::<f64>().unwrap();
@@ -32,22 +36,12 @@ fn base_case(c: &mut Criterion) {
             sim.run(pipe.t_end).unwrap()
         })
     });
+    // `Pipe1d`'s default: what cannot affect the answer left out.
+    let trimmed = Pipe1d::table1();
     group.bench_function("all_pairs_trimmed", |b| {
         b.iter(|| {
-            let equations = LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap();
-            let source =
-                PlaneWave::new(pipe.amplitude, pipe.omega, pipe.c0, pipe.rho0, [1.0]).unwrap();
-            let mut sim = SimulationBuilder::new(
-                pipe.particles().unwrap(),
-                equations,
-                source,
-                pipe.h(),
-                pipe.dt(),
-            )
-            .trim(Trim::wave(pipe.c0, pipe.t_end, pipe.h()))
-            .build()
-            .unwrap();
-            sim.run(pipe.t_end).unwrap()
+            let mut sim = trimmed.build::<f64>().unwrap();
+            sim.run(trimmed.t_end).unwrap()
         })
     });
     group.finish();

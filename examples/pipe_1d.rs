@@ -2,20 +2,30 @@
 //!
 //! ```text
 //! cargo run --release --example pipe_1d                      # Table 1
+//! cargo run --release --example pipe_1d -- --no-trim          # Table 1, whole domain
 //! cargo run --release --example pipe_1d -- --dx 0.06 --omega 100 --out out/case
 //! ```
 //!
-//! Writes `profile.csv` (position, SPH and exact pressure) and `figure2.png` into the
-//! output folder, and prints as its last line:
+//! Writes `profile.csv` (position, SPH and exact pressure of every fluid particle) and
+//! `figure2.png` into the output folder, and prints as its last line:
 //!
-//! `eps_wave=.. eps_domain=.. rms=.. max=.. steps=.. particles=.. interactions=.. wall_s=..`
+//! `eps_wave=.. eps_domain=.. rms=.. max=.. steps=.. particles=.. simulated=.. trimmed=.. interactions=.. wall_s=..`
+//!
+//! - `eps_wave`, `eps_domain`, `rms`, `max`: the error norms of
+//!   [`ErrorNorms`](sph_acoustics::ErrorNorms) over the whole pipe (trimmed particles
+//!   counted at rest, see [`Pipe1d::errors`]);
+//! - `steps`: time steps; `particles`: particles of the pipe, driven and fluid, from
+//!   `x_min` to `x_max`; `simulated`: those the simulation kept; `trimmed`: those it
+//!   left out (`--no-trim`: none);
+//! - `interactions`: pair interactions evaluated; `wall_s`: wall time of build and run
+//!   (s), without the error evaluation and the output.
 
 mod common;
 
 use clap::{Parser, ValueEnum};
 use common::plot::{Mark, Plot, Series};
 use common::schemes::{CorrectionName, IntegratorName, KernelName, Scheme, SchemeVisitor};
-use sph_acoustics::{AcousticEquations, AllPairs, Integrator, Kernel, Linearisation, Pipe1d, Role};
+use sph_acoustics::{AcousticEquations, AllPairs, Integrator, Kernel, Linearisation, Pipe1d};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -30,8 +40,13 @@ enum LinearisationName {
 }
 
 /// Runs the paper's 1D pipe and compares it with the exact solution.
+///
+/// Last line: eps_wave, eps_domain, rms, max (error norms over the whole pipe, trimmed
+/// particles counted at rest), steps, particles (of the pipe, -10 m to 70 m), simulated
+/// (kept by the simulation), trimmed (left out: particles - simulated), interactions
+/// (pair interactions evaluated) and wall_s (build and run, s).
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(about, long_about)]
 struct Args {
     /// Particle spacing dx (m).
     #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
@@ -69,6 +84,10 @@ struct Args {
     /// Skip the CSV and PNG output (timing runs).
     #[arg(long)]
     no_output: bool,
+    /// Simulate the whole domain, as the paper does, instead of leaving out the driven
+    /// particles far from the fluid and the far field the wave cannot reach by t_end.
+    #[arg(long)]
+    no_trim: bool,
 }
 
 /// Pressure profile and summary of one run.
@@ -110,15 +129,7 @@ where
     let stats = sim.run(pipe.t_end)?;
     let wall_s = start.elapsed().as_secs_f64();
     let errors = pipe.errors(&sim);
-    let exact = pipe.solution::<f64>();
-    let particles = sim.particles();
-    let profile = (0..particles.len())
-        .filter(|&i| particles.role()[i] == Role::Fluid)
-        .map(|i| {
-            let x = particles.x()[i][0];
-            [x, sim.pressure(i), exact.pressure(x, sim.t())]
-        })
-        .collect();
+    let profile = pipe.pressure_profile(&sim);
     Ok(Outcome {
         profile,
         errors,
@@ -190,6 +201,7 @@ fn main() -> ExitCode {
             LinearisationName::Paper => Linearisation::Paper,
             LinearisationName::Strict => Linearisation::Strict,
         },
+        trim: !args.no_trim,
         ..Pipe1d::table1()
     };
     let scheme = Scheme {
@@ -216,6 +228,13 @@ fn main() -> ExitCode {
     }
     let e = &outcome.errors;
     let s = &outcome.stats;
+    let particles = match pipe.particles::<f64>() {
+        Ok(p) => p.len(),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     println!(
         "{}",
         common::summary_line(&[
@@ -224,7 +243,9 @@ fn main() -> ExitCode {
             ("rms", common::sci(e.rms)),
             ("max", common::sci(e.max)),
             ("steps", s.steps.to_string()),
-            ("particles", s.particles.to_string()),
+            ("particles", particles.to_string()),
+            ("simulated", s.particles.to_string()),
+            ("trimmed", (particles - s.particles).to_string()),
             ("interactions", s.interactions.to_string()),
             ("wall_s", format!("{:.4}", outcome.wall_s)),
         ])

@@ -14,6 +14,18 @@
 //! with its kernel gradient computed once per change of positions, and per-particle
 //! factors (`m/rho`, `p/rho^2`) precomputed into scratch the system owns, so no step
 //! allocates. Pairs of two driven particles are left out.
+//!
+//! Driven particles are prescribed in two groups. Those that some fluid particle's
+//! neighbour list names (the only ones a rate can read until the next list build; in
+//! the paper's pipe 6 of 250) are driven whenever the integrator asks for the fields the
+//! rates read ([`AcousticSystem::drive_interacting`]). The others are driven only when
+//! the integrator needs every driven particle, that is for the velocity that moves them
+//! ([`AcousticSystem::drive`], once per step in a scene that advects particles and never
+//! in one that does not), and are brought up to the current time before anyone can read
+//! them: before every observer call and every check of the fields, at the end of a run
+//! and in [`Simulation::with_particles_mut`]. Their fields are a pure function of their
+//! position and the time, so what a user reads is bitwise what driving every particle
+//! at every call gives.
 
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
@@ -30,6 +42,19 @@ use crate::source::{PlaneWave, Source};
 use crate::stability::guard::{check_pairs, choose_dt, GrowthGuard, Safety};
 use crate::stability::{StabilityCheck, StabilityLimit};
 use crate::trim::Trim;
+
+/// Particles per block of the skin test: small enough to stay in cache between the drift
+/// and the test, large enough to vectorise.
+const MOVE_BLOCK: usize = 256;
+
+/// Whether some particle of `x` is farther than `sqrt(limit)` from its position `x0`
+/// at the last build (no early exit, so that it vectorises).
+#[inline(always)]
+fn moved_past<T: Real, const D: usize>(x: &[[T; D]], x0: &[[T; D]], limit: T) -> bool {
+    x.iter().zip(x0).fold(false, |far, (x, x0)| {
+        far | (norm_squared(&sub(x, x0)) > limit)
+    })
+}
 
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -86,6 +111,13 @@ struct SphSystem<T, const D: usize, K, N, E, S, B> {
     skin: T,
     x_at_build: Vec<[T; D]>,
     builds: u64,
+    /// Driven particles that some fluid particle's neighbour list names: those a rate
+    /// can read.
+    driven_interacting: Vec<u32>,
+    /// The other driven particles.
+    driven_quiet: Vec<u32>,
+    /// The time of the latest drive; `driven_quiet` may be behind it when set.
+    quiet_behind: Option<T>,
     equations: E,
     source: S,
 }
@@ -106,10 +138,69 @@ where
             &mut self.neighbors,
         );
         self.pairs.build(&self.neighbors, self.particles.role());
+        self.split_driven();
         self.gradients_valid = false;
         self.x_at_build.clear();
         self.x_at_build.extend_from_slice(self.particles.x());
         self.builds += 1;
+    }
+
+    /// Sorts the driven particles into those a fluid particle's list names and the rest.
+    fn split_driven(&mut self) {
+        let role = self.particles.role();
+        let mut named = core::mem::take(&mut self.driven_interacting);
+        named.clear();
+        named.resize(role.len(), 0);
+        for i in (0..role.len()).filter(|&i| role[i] == Role::Fluid) {
+            for &j in self.neighbors.neighbors(i) {
+                named[j as usize] = 1;
+            }
+        }
+        self.driven_quiet.clear();
+        let mut kept = 0;
+        for i in 0..role.len() {
+            if role[i] == Role::Driven {
+                if named[i] == 1 {
+                    named[kept] = i as u32;
+                    kept += 1;
+                } else {
+                    self.driven_quiet.push(i as u32);
+                }
+            }
+        }
+        named.truncate(kept);
+        self.driven_interacting = named;
+    }
+
+    /// Prescribes the driven particles `which` at time `t`.
+    fn drive_some(particles: &mut Particles<T, D>, source: &S, which: &[u32], t: T)
+    where
+        S: Source<T, D>,
+    {
+        let fields = particles.fields_mut();
+        for &i in which {
+            let i = i as usize;
+            let (drho, u) = source.fields(&fields.x[i], t);
+            fields.drho[i] = drho;
+            fields.u[i] = u;
+        }
+    }
+
+    /// Brings the driven particles no rate reads up to the time of the latest drive.
+    fn catch_up(&mut self)
+    where
+        S: Source<T, D>,
+    {
+        if let Some(t) = self.quiet_behind.take() {
+            Self::drive_some(&mut self.particles, &self.source, &self.driven_quiet, t);
+        }
+    }
+
+    /// The squared displacement since the last build beyond which the list is rebuilt:
+    /// `(skin / 2)^2`.
+    fn rebuild_limit(&self) -> T {
+        let half_skin = self.skin * T::of(0.5);
+        half_skin * half_skin
     }
 
     /// Brings the pair gradients up to the current positions.
@@ -140,13 +231,25 @@ where
     }
 
     fn drive(&mut self, t: T) {
-        let fields = self.particles.fields_mut();
-        for i in 0..fields.role.len() {
-            if fields.role[i] == Role::Driven {
-                let (drho, u) = self.source.fields(&fields.x[i], t);
-                fields.drho[i] = drho;
-                fields.u[i] = u;
-            }
+        Self::drive_some(
+            &mut self.particles,
+            &self.source,
+            &self.driven_interacting,
+            t,
+        );
+        Self::drive_some(&mut self.particles, &self.source, &self.driven_quiet, t);
+        self.quiet_behind = None;
+    }
+
+    fn drive_interacting(&mut self, t: T) {
+        Self::drive_some(
+            &mut self.particles,
+            &self.source,
+            &self.driven_interacting,
+            t,
+        );
+        if !self.driven_quiet.is_empty() {
+            self.quiet_behind = Some(t);
         }
     }
 
@@ -155,15 +258,39 @@ where
     }
 
     fn positions_changed(&mut self) {
-        self.gradients_valid = false;
-        let half_skin = self.skin * T::of(0.5);
-        let limit = half_skin * half_skin;
+        let limit = self.rebuild_limit();
+        // Blocks without an early exit inside, so that the comparison vectorises.
         let moved_too_far = self
             .particles
             .x()
-            .iter()
-            .zip(&self.x_at_build)
-            .any(|(x, x0)| norm_squared(&sub(x, x0)) > limit);
+            .chunks(MOVE_BLOCK)
+            .zip(self.x_at_build.chunks(MOVE_BLOCK))
+            .any(|(x, x0)| moved_past(x, x0, limit));
+        self.gradients_valid = false;
+        if moved_too_far {
+            self.rebuild_neighbors();
+        }
+    }
+
+    /// The drift and the skin test in one pass.
+    fn drift(&mut self, dt: T) {
+        let limit = self.rebuild_limit();
+        let fields = self.particles.fields_mut();
+        let mut moved_too_far = false;
+        for ((x, u), x0) in fields
+            .x
+            .chunks_mut(MOVE_BLOCK)
+            .zip(fields.u.chunks(MOVE_BLOCK))
+            .zip(self.x_at_build.chunks(MOVE_BLOCK))
+        {
+            for (x, u) in x.iter_mut().zip(u) {
+                for k in 0..D {
+                    x[k] = x[k] + dt * u[k];
+                }
+            }
+            moved_too_far |= moved_past(x, x0, limit);
+        }
+        self.gradients_valid = false;
         if moved_too_far {
             self.rebuild_neighbors();
         }
@@ -491,6 +618,9 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             skin,
             x_at_build: Vec::new(),
             builds: 0,
+            driven_interacting: Vec::new(),
+            driven_quiet: Vec::new(),
+            quiet_behind: None,
             equations: self.equations,
             source: self.source,
         };
@@ -531,7 +661,7 @@ where
 {
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {
-        self.run_with(t_end, |_| ControlFlow::Continue(()))
+        self.advance(t_end, |_| ControlFlow::Continue(()), false)
     }
 
     /// Advances to `t_end` (s) in whole steps of at most `dt`, calling `observer` after
@@ -540,7 +670,17 @@ where
     /// Fails with [`Error::NonFinite`] if a field becomes NaN or infinite, and with
     /// [`Error::Unbounded`] if it grows past the growth bound (both checked every
     /// `check_interval` steps and at the last step), naming the step, time and particle.
-    pub fn run_with<F>(&mut self, t_end: T, mut observer: F) -> Result<RunStats>
+    pub fn run_with<F>(&mut self, t_end: T, observer: F) -> Result<RunStats>
+    where
+        F: FnMut(&StepView<'_, T, D>) -> ControlFlow<()>,
+    {
+        self.advance(t_end, observer, true)
+    }
+
+    /// [`run_with`](Self::run_with); `observed` says whether `observer` looks at the
+    /// particles (the driven particles no rate reads are then brought up to date before
+    /// every call).
+    fn advance<F>(&mut self, t_end: T, mut observer: F, observed: bool) -> Result<RunStats>
     where
         F: FnMut(&StepView<'_, T, D>) -> ControlFlow<()>,
     {
@@ -575,7 +715,11 @@ where
             stats.steps += 1;
             self.steps += 1;
             self.t = if k + 1 == n { t_end } else { t + dt };
-            if (k + 1) % self.check_interval == 0 || k + 1 == n {
+            let check = (k + 1) % self.check_interval == 0 || k + 1 == n;
+            if check || observed {
+                self.system.catch_up();
+            }
+            if check {
                 self.check_finite()?;
                 let (step, time) = (self.steps, self.t.as_f64());
                 self.growth.check(&self.system.particles, step, time)?;
@@ -589,6 +733,7 @@ where
                 break;
             }
         }
+        self.system.catch_up();
         stats.neighbor_builds = self.system.builds - builds_before;
         stats.t_end = self.t.as_f64();
         stats.wall_time = start.elapsed();
@@ -638,6 +783,7 @@ where
     /// neighbour list rebuilt and the growth check's reference raised to the new fields
     /// (the stability limit is not recomputed).
     pub fn with_particles_mut<R>(&mut self, edit: impl FnOnce(&mut Particles<T, D>) -> R) -> R {
+        self.system.catch_up();
         let result = edit(&mut self.system.particles);
         self.growth.absorb(&self.system.particles);
         self.integrator.reset();
@@ -847,5 +993,183 @@ mod tests {
             built,
             Err(Error::InvalidParameter { name: "radius", .. })
         ));
+    }
+
+    /// Forwards to a system, but drives every driven particle whenever the integrator
+    /// asks for the interacting ones, and drifts in two passes (the trait's default):
+    /// the reference that lazy driving and the fused drift must reproduce.
+    struct DriveAll<'a, S>(&'a mut S);
+
+    impl<T: Real, const D: usize, S: AcousticSystem<T, D>> AcousticSystem<T, D> for DriveAll<'_, S> {
+        fn particles(&self) -> &Particles<T, D> {
+            self.0.particles()
+        }
+        fn particles_mut(&mut self) -> &mut Particles<T, D> {
+            self.0.particles_mut()
+        }
+        fn drive(&mut self, t: T) {
+            self.0.drive(t);
+        }
+        fn advects(&self) -> bool {
+            self.0.advects()
+        }
+        fn positions_changed(&mut self) {
+            self.0.positions_changed();
+        }
+        fn density_rate(&mut self, out: &mut [T]) -> u64 {
+            self.0.density_rate(out)
+        }
+        fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
+            self.0.velocity_rate(out)
+        }
+    }
+
+    /// Runs `sim` to each of `ends` in turn (without and with an observer) and a copy
+    /// step by step through [`DriveAll`], the same steps `run_with` takes; every field
+    /// of every particle, driven ones included, must agree bitwise after every run and
+    /// at every step the observer sees. Returns the interacting driven particles after
+    /// each run and the neighbour-list builds.
+    fn lazy_driving_matches_driving_all<const D: usize, K, N, E, I, S, B>(
+        sim: Simulation<f64, D, K, N, E, I, S, B>,
+        ends: &[f64],
+    ) -> (Vec<Vec<u32>>, u64)
+    where
+        K: Kernel<f64, D> + Clone,
+        N: NeighborSearch<f64, D> + Clone,
+        E: AcousticEquations<f64, D> + Clone,
+        I: Integrator<f64, D> + Clone,
+        S: Source<f64, D> + Clone,
+        B: Domain<f64, D> + Clone,
+    {
+        let mut lazy = sim.clone();
+        let mut observed = sim.clone();
+        let mut reference = sim;
+        assert!(
+            !lazy.system.driven_quiet.is_empty(),
+            "a quiet driven particle"
+        );
+        let mut interacting = Vec::new();
+        let mut builds = 0;
+        for &t_end in ends {
+            builds += lazy.run(t_end).unwrap().neighbor_builds;
+            let mut seen = Vec::new();
+            observed
+                .run_with(t_end, |view| {
+                    seen.push(view.particles.clone());
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+            // The steps of `run_with`.
+            let (t0, span) = (reference.t, t_end - reference.t);
+            let n = ((span / reference.dt) * (1.0 - 1e-12)).ceil() as u64;
+            let dt = span / n as f64;
+            assert_eq!(seen.len() as u64, n);
+            for k in 0..n {
+                let t = t0 + k as f64 * dt;
+                reference
+                    .integrator
+                    .step(&mut DriveAll(&mut reference.system), t, dt);
+                assert_eq!(seen[k as usize], reference.system.particles, "step {k}");
+            }
+            reference.t = t_end;
+            assert_eq!(lazy.particles(), reference.particles());
+            assert_eq!(observed.particles(), reference.particles());
+            interacting.push(lazy.system.driven_interacting.clone());
+        }
+        (interacting, builds)
+    }
+
+    /// The paper's pipe in miniature, with the support a hair below seven spacings so
+    /// that the particles' motion moves driven particles in and out of the fluid's
+    /// lists.
+    fn small_pipe(
+        linearisation: Linearisation,
+    ) -> SimulationBuilder<
+        f64,
+        1,
+        CubicSpline,
+        AllPairs,
+        LinearAcoustics<f64>,
+        LeapFrog<f64, 1>,
+        PlaneWave<f64, 1>,
+    > {
+        let dx = 0.1;
+        let x: Vec<[f64; 1]> = (-40..100).map(|i| [i as f64 * dx]).collect();
+        let role = x
+            .iter()
+            .map(|x| {
+                if x[0] < 0.0 {
+                    Role::Driven
+                } else {
+                    Role::Fluid
+                }
+            })
+            .collect();
+        let particles = Particles::at_rest(x, dx, role).unwrap();
+        let h = 3.5 * dx - 5e-6;
+        let equations = LinearAcoustics::new(1.0, 340.0)
+            .unwrap()
+            .with_linearisation(linearisation);
+        // A period of 12.6 ms: the driven particles move to and fro during the run.
+        let source = PlaneWave::new(50.0, 500.0, 340.0, 1.0, [1.0]).unwrap();
+        SimulationBuilder::new(particles, equations, source, h, 0.2 * h / 340.0)
+    }
+
+    #[test]
+    fn lazy_driving_matches_driving_all_with_rebuilds() {
+        // Skin 0: a new list at every step, and the interacting set changes.
+        let sim = small_pipe(Linearisation::Paper).skin(0.0).build().unwrap();
+        let ends: Vec<f64> = (1..=16).map(|k| 0.00125 * k as f64).collect();
+        let (interacting, builds) = lazy_driving_matches_driving_all(sim, &ends);
+        // About one per step (97 steps).
+        assert!(builds > 90, "{builds} builds");
+        assert!(
+            interacting.windows(2).any(|w| w[0] != w[1]),
+            "{interacting:?}"
+        );
+        // With the default skin and the predictor-corrector.
+        let sim = small_pipe(Linearisation::Paper)
+            .integrator(crate::PredictorCorrector::new())
+            .build()
+            .unwrap();
+        lazy_driving_matches_driving_all(sim, &ends);
+    }
+
+    #[test]
+    fn lazy_driving_matches_driving_all_without_advection() {
+        let sim = small_pipe(Linearisation::Strict).build().unwrap();
+        lazy_driving_matches_driving_all(sim, &[0.005, 0.02]);
+    }
+
+    #[test]
+    fn lazy_driving_matches_driving_all_in_a_periodic_2d_box() {
+        let dx = 0.1;
+        let (nx, ny) = (60, 8);
+        let mut x = Vec::new();
+        let mut role = Vec::new();
+        for i in -20..nx - 20 {
+            for j in 0..ny {
+                x.push([i as f64 * dx, j as f64 * dx]);
+                role.push(if i < 0 { Role::Driven } else { Role::Fluid });
+            }
+        }
+        let particles = Particles::at_rest(x, dx * dx, role).unwrap();
+        let channel =
+            PeriodicBox::new([-2.05, 0.0], [4.05, ny as f64 * dx], [false, true]).unwrap();
+        let h = 1.3 * dx;
+        let source = PlaneWave::new(50.0, 50.0, 340.0, 1.0, [1.0, 0.3]).unwrap();
+        let sim = SimulationBuilder::new(
+            particles,
+            LinearAcoustics::new(1.0, 340.0).unwrap(),
+            source,
+            h,
+            0.2 * h / 340.0,
+        )
+        .search(CellList::new())
+        .domain(channel)
+        .skin(0.0)
+        .build()
+        .unwrap();
+        lazy_driving_matches_driving_all(sim, &[0.001, 0.004]);
     }
 }

@@ -31,7 +31,15 @@ fn base_case_at_dx_0_10_and_0_08_matches_the_reference() {
         // 0.1 s at dt = 0.05 h / c0, shortened to whole steps.
         let expected_steps = (0.1 / pipe.dt()).ceil() as u64;
         assert_eq!(stats.steps, expected_steps);
-        assert_eq!(stats.particles, (80.0 / dx).round() as usize + 1);
+        // The pipe holds a particle every dx from -10 m to 70 m; the simulation leaves
+        // out the far field beyond 1.25 c0 t + 20 h of the source (and the driven
+        // particles far from the fluid), and the error norms count it at rest.
+        assert_eq!(
+            pipe.particles::<f64>().unwrap().len(),
+            (80.0 / dx).round() as usize + 1
+        );
+        assert!(stats.particles < (80.0 / dx) as usize * 2 / 3, "{stats:?}");
+        assert_eq!(errors.n_domain, (70.0 / dx).round() as usize + 1);
         // The wave reaches 34 m: the reached region holds about 34/dx particles (the one
         // at the front may have moved to either side of it).
         let lattice_count = (34.0 / dx).round() as usize;

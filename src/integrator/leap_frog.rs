@@ -1,7 +1,8 @@
 //! The symplectic kick-drift-kick leap-frog.
 
-use super::{ensure_len, AcousticSystem, Integrator};
-use crate::particles::Role;
+use core::ops::Range;
+
+use super::{ensure_len, fluid_runs, AcousticSystem, Integrator};
 use crate::scalar::Real;
 
 /// Kick-drift-kick leap-frog (Störmer-Verlet) with the density perturbation as the
@@ -22,6 +23,10 @@ pub struct LeapFrog<T, const D: usize> {
     du_dt: Vec<[T; D]>,
     ddrho_dt: Vec<T>,
     acceleration_valid: bool,
+    /// The runs of consecutive fluid particles, read from the roles at the first step
+    /// and after every [`reset`](Integrator::reset): the kicks loop over them without a
+    /// test per particle.
+    fluid: Vec<Range<usize>>,
 }
 
 impl<T: Real, const D: usize> LeapFrog<T, D> {
@@ -31,6 +36,7 @@ impl<T: Real, const D: usize> LeapFrog<T, D> {
             du_dt: Vec::new(),
             ddrho_dt: Vec::new(),
             acceleration_valid: false,
+            fluid: Vec::new(),
         }
     }
 }
@@ -43,35 +49,36 @@ impl<T: Real, const D: usize> Integrator<T, D> for LeapFrog<T, D> {
         if !self.acceleration_valid || self.du_dt.len() != n {
             ensure_len(&mut self.du_dt, n, [T::zero(); D]);
             ensure_len(&mut self.ddrho_dt, n, T::zero());
-            system.drive(t);
+            fluid_runs(system.particles().role(), &mut self.fluid);
+            system.drive_interacting(t);
             pairs += system.velocity_rate(&mut self.du_dt);
             self.acceleration_valid = true;
         }
-        kick(system, &self.du_dt, half_dt);
-        system.drive(t + half_dt);
+        kick(system, &self.du_dt, &self.fluid, half_dt);
+        // Every driven particle moves with its velocity at the half step; without
+        // advection only the rates read it.
+        if system.advects() {
+            system.drive(t + half_dt);
+        } else {
+            system.drive_interacting(t + half_dt);
+        }
         pairs += system.density_rate(&mut self.ddrho_dt);
-        let advects = system.advects();
         {
-            let fields = system.particles_mut().fields_mut();
-            for i in 0..n {
-                // Driven particles move too, with their prescribed velocity.
-                if advects {
-                    for k in 0..D {
-                        fields.x[i][k] = fields.x[i][k] + dt * fields.u[i][k];
-                    }
+            let drho = system.particles_mut().fields_mut().drho;
+            for run in &self.fluid {
+                let rates = &self.ddrho_dt[run.clone()];
+                for (drho, rate) in drho[run.clone()].iter_mut().zip(rates) {
+                    *drho = *drho + dt * *rate;
                 }
-                if fields.role[i] != Role::Fluid {
-                    continue;
-                }
-                fields.drho[i] = fields.drho[i] + dt * self.ddrho_dt[i];
             }
         }
-        if advects {
-            system.positions_changed();
+        if system.advects() {
+            // Driven particles move too, with their prescribed velocity.
+            system.drift(dt);
         }
-        system.drive(t + dt);
+        system.drive_interacting(t + dt);
         pairs += system.velocity_rate(&mut self.du_dt);
-        kick(system, &self.du_dt, half_dt);
+        kick(system, &self.du_dt, &self.fluid, half_dt);
         pairs
     }
 
@@ -86,11 +93,16 @@ impl<T: Real, const D: usize> Integrator<T, D> for LeapFrog<T, D> {
     }
 }
 
-/// `u += dt * du_dt` on fluid particles.
-fn kick<T: Real, const D: usize, S: AcousticSystem<T, D>>(system: &mut S, du_dt: &[[T; D]], dt: T) {
+/// `u += dt * du_dt` on the fluid particles, run by run.
+fn kick<T: Real, const D: usize, S: AcousticSystem<T, D>>(
+    system: &mut S,
+    du_dt: &[[T; D]],
+    fluid: &[Range<usize>],
+    dt: T,
+) {
     let fields = system.particles_mut().fields_mut();
-    for ((u, a), role) in fields.u.iter_mut().zip(du_dt).zip(fields.role) {
-        if *role == Role::Fluid {
+    for run in fluid {
+        for (u, a) in fields.u[run.clone()].iter_mut().zip(&du_dt[run.clone()]) {
             for k in 0..D {
                 u[k] = u[k] + dt * a[k];
             }

@@ -31,11 +31,37 @@ pub trait AcousticSystem<T: Real, const D: usize> {
     /// Prescribes the fields of the driven particles at time `t` (s).
     fn drive(&mut self, t: T);
 
+    /// Prescribes at time `t` (s) at least the driven particles that a rate can read
+    /// (for the simulation driver: those some fluid particle's neighbour list names).
+    /// The others may lag behind, and the system brings them up to `t` before anyone
+    /// else can read them, so an integrator calls this instead of
+    /// [`drive`](Self::drive) where only rates read the driven fields next. Where the
+    /// driven particles move with their prescribed velocity it calls `drive`. The
+    /// default calls `drive`.
+    fn drive_interacting(&mut self, t: T) {
+        self.drive(t);
+    }
+
     /// Whether particles move with their velocity.
     fn advects(&self) -> bool;
 
     /// Tells the system that positions have changed (it may refresh its neighbour list).
     fn positions_changed(&mut self);
+
+    /// Moves every particle, driven ones too, by `dt` (s) times its velocity,
+    /// `x += dt u`, then refreshes the neighbour data as
+    /// [`positions_changed`](Self::positions_changed) does. Integrators call it when the
+    /// system [`advects`](Self::advects). The default does exactly that in two passes;
+    /// a system may fuse them, with the same result.
+    fn drift(&mut self, dt: T) {
+        let fields = self.particles_mut().fields_mut();
+        for (x, u) in fields.x.iter_mut().zip(fields.u.iter()) {
+            for k in 0..D {
+                x[k] = x[k] + dt * u[k];
+            }
+        }
+        self.positions_changed();
+    }
 
     /// Writes `d(drho)/dt` of every particle into `out`; returns pair interactions.
     fn density_rate(&mut self, out: &mut [T]) -> u64;
@@ -103,6 +129,24 @@ pub trait Integrator<T: Real, const D: usize> {
     fn amplification(&self, omega_dt: f64) -> Option<f64> {
         let _ = omega_dt;
         None
+    }
+}
+
+/// Writes into `runs` the ranges of consecutive [`Role::Fluid`](crate::Role::Fluid)
+/// particles in `role`, in order (allocates only when there are more runs than before).
+pub(crate) fn fluid_runs(role: &[crate::particles::Role], runs: &mut Vec<core::ops::Range<usize>>) {
+    runs.clear();
+    let mut i = 0;
+    while i < role.len() {
+        if role[i] == crate::particles::Role::Fluid {
+            let start = i;
+            while i < role.len() && role[i] == crate::particles::Role::Fluid {
+                i += 1;
+            }
+            runs.push(start..i);
+        } else {
+            i += 1;
+        }
     }
 }
 

@@ -1,7 +1,8 @@
 //! The predictor-corrector "leap-frog" of the Liu & Liu SPH code.
 
-use super::{ensure_len, AcousticSystem, Integrator};
-use crate::particles::Role;
+use core::ops::Range;
+
+use super::{ensure_len, fluid_runs, AcousticSystem, Integrator};
 use crate::scalar::Real;
 
 /// The predictor-corrector variant of the leap-frog used in Liu & Liu's SPH book code:
@@ -23,6 +24,9 @@ pub struct PredictorCorrector<T, const D: usize> {
     u_start: Vec<[T; D]>,
     drho_start: Vec<T>,
     rates_valid: bool,
+    /// The runs of consecutive fluid particles, read from the roles at the first step
+    /// and after every [`reset`](Integrator::reset).
+    fluid: Vec<Range<usize>>,
 }
 
 impl<T: Real, const D: usize> PredictorCorrector<T, D> {
@@ -34,6 +38,7 @@ impl<T: Real, const D: usize> PredictorCorrector<T, D> {
             u_start: Vec::new(),
             drho_start: Vec::new(),
             rates_valid: false,
+            fluid: Vec::new(),
         }
     }
 }
@@ -48,7 +53,8 @@ impl<T: Real, const D: usize> Integrator<T, D> for PredictorCorrector<T, D> {
             ensure_len(&mut self.ddrho_dt, n, T::zero());
             ensure_len(&mut self.u_start, n, [T::zero(); D]);
             ensure_len(&mut self.drho_start, n, T::zero());
-            system.drive(t);
+            fluid_runs(system.particles().role(), &mut self.fluid);
+            system.drive_interacting(t);
             pairs += system.density_rate(&mut self.ddrho_dt);
             pairs += system.velocity_rate(&mut self.du_dt);
             self.rates_valid = true;
@@ -58,42 +64,38 @@ impl<T: Real, const D: usize> Integrator<T, D> for PredictorCorrector<T, D> {
             let fields = system.particles_mut().fields_mut();
             self.u_start.copy_from_slice(fields.u);
             self.drho_start.copy_from_slice(fields.drho);
-            for i in 0..n {
-                if fields.role[i] == Role::Fluid {
-                    fields.drho[i] = fields.drho[i] + half_dt * self.ddrho_dt[i];
-                    for k in 0..D {
-                        fields.u[i][k] = fields.u[i][k] + half_dt * self.du_dt[i][k];
-                    }
+            for i in self.fluid.iter().flat_map(|run| run.clone()) {
+                fields.drho[i] = fields.drho[i] + half_dt * self.ddrho_dt[i];
+                for k in 0..D {
+                    fields.u[i][k] = fields.u[i][k] + half_dt * self.du_dt[i][k];
                 }
             }
         }
-        system.drive(t + half_dt);
+        // Every driven particle moves with its velocity at the half step; without
+        // advection only the rates read it.
+        if system.advects() {
+            system.drive(t + half_dt);
+        } else {
+            system.drive_interacting(t + half_dt);
+        }
         pairs += system.density_rate(&mut self.ddrho_dt);
         pairs += system.velocity_rate(&mut self.du_dt);
-        // Corrector: full step from the saved state with the half-step rates.
-        let advects = system.advects();
+        // Corrector: full step from the saved state with the half-step rates. Positions
+        // move first, with the half-step velocities (driven particles with their
+        // prescribed half-step velocity).
+        if system.advects() {
+            system.drift(dt);
+        }
         {
             let fields = system.particles_mut().fields_mut();
-            for i in 0..n {
-                // Driven particles move too, with their prescribed half-step velocity.
-                if advects {
-                    for k in 0..D {
-                        fields.x[i][k] = fields.x[i][k] + dt * fields.u[i][k];
-                    }
-                }
-                if fields.role[i] != Role::Fluid {
-                    continue;
-                }
+            for i in self.fluid.iter().flat_map(|run| run.clone()) {
                 fields.drho[i] = self.drho_start[i] + dt * self.ddrho_dt[i];
                 for k in 0..D {
                     fields.u[i][k] = self.u_start[i][k] + dt * self.du_dt[i][k];
                 }
             }
         }
-        if advects {
-            system.positions_changed();
-        }
-        system.drive(t + dt);
+        system.drive_interacting(t + dt);
         pairs
     }
 

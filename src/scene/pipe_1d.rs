@@ -12,6 +12,7 @@ use crate::scalar::Real;
 use crate::simulation::{Simulation, SimulationBuilder};
 use crate::source::PlaneWave;
 use crate::stability::{GrowthBudget, Resolution, StabilityCheck, Warning};
+use crate::trim::Trim;
 
 /// The pipe with the default parts (cubic spline, all-pair search, leap-frog).
 pub type PipeSimulation<
@@ -32,6 +33,14 @@ pub type PipeSimulation<
 ///
 /// All fields are in SI units; [`Pipe1d::table1`] gives the paper's values.
 ///
+/// By default the simulation leaves out what cannot change the answer of a run to
+/// `t_end` ([`trim`](Self::trim), [`Trim::wave`]): the driven particles far from every
+/// fluid particle, and the particles (of the far field) that the wave cannot reach by
+/// `t_end`. [`errors`](Self::errors) and [`pressure_profile`](Self::pressure_profile)
+/// count the trimmed fluid particles at rest, which is their state in the full pipe to
+/// within `1e-10 pA` (`tests/trimming.rs`). Set `trim: false` to simulate the whole
+/// domain, as the paper does, or to run past `t_end`.
+///
 /// ```
 /// use sph_acoustics::Pipe1d;
 /// let pipe = Pipe1d { dx: 0.2, ..Pipe1d::table1() };
@@ -39,7 +48,11 @@ pub type PipeSimulation<
 /// let stats = sim.run(pipe.t_end).unwrap();
 /// let errors = pipe.errors(&sim);
 /// assert!(errors.eps_wave < 2e-3, "{errors:?}");
-/// assert_eq!(stats.fluid_particles, 351);
+/// // The fluid farther than 1.25 c0 t_end + 20 h = 55.5 m from the driven particles
+/// // (beyond x = 55.3 m) is left out, ...
+/// assert_eq!(stats.fluid_particles, 277);
+/// // ... and counted at rest by the error norms.
+/// assert_eq!(errors.n_domain, 351);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pipe1d {
@@ -67,6 +80,10 @@ pub struct Pipe1d {
     pub x_max: f64,
     /// Density factors of the equations.
     pub linearisation: Linearisation,
+    /// Leave out what cannot affect the answer of a run to `t_end`
+    /// ([`trim_rule`](Self::trim_rule)); `true` in [`table1`](Self::table1). A trimmed
+    /// pipe is built for a run to `t_end`: to run it further, set `false`.
+    pub trim: bool,
 }
 
 impl Default for Pipe1d {
@@ -77,7 +94,8 @@ impl Default for Pipe1d {
 
 impl Pipe1d {
     /// Table 1 of the paper: dx 0.04 m, h 0.13 m, C 0.05, pA 50 Pa, w 50 rad/s,
-    /// c0 340 m/s, rho0 1, t 0.1 s, particles from -10 m to 70 m, source `x < 0`.
+    /// c0 340 m/s, rho0 1, t 0.1 s, particles from -10 m to 70 m, source `x < 0`; the
+    /// simulation trims what cannot affect its answer ([`trim`](Self::trim)).
     pub fn table1() -> Self {
         Self {
             dx: 0.04,
@@ -92,6 +110,19 @@ impl Pipe1d {
             x_source_end: 0.0,
             x_max: 70.0,
             linearisation: Linearisation::Paper,
+            trim: true,
+        }
+    }
+
+    /// What [`build`](Self::build) leaves out: [`Trim::wave`] for `c0`, `t_end` and `h`
+    /// when [`trim`](Self::trim) is set (driven particles farther than `2 h` beyond the
+    /// search radius from every fluid particle, and particles farther than
+    /// `1.25 c0 t_end + 20 h` from every driven one), else [`Trim::none`].
+    pub fn trim_rule<T: Real>(&self) -> Trim<T> {
+        if self.trim {
+            Trim::wave(T::of(self.c0), T::of(self.t_end), T::of(self.h()))
+        } else {
+            Trim::none()
         }
     }
 
@@ -365,12 +396,41 @@ impl Pipe1d {
         .search(search)
         .integrator(integrator)
         .stability_check(check)
+        .trim(self.trim_rule())
         .build()
     }
 
     /// Errors of a pipe simulation against [`solution`](Self::solution) at its current
-    /// time, over the fluid particles: the reached region is `x <= x_source_end + c0 t`.
+    /// time, over the fluid particles of the whole pipe, as listed by
+    /// [`pressure_profile`](Self::pressure_profile) (trimmed ones at rest): the reached
+    /// region is `x <= x_source_end + c0 t`.
     pub fn errors<T, K, N, I, E>(&self, sim: &PipeSimulation<T, K, N, I, E>) -> ErrorNorms
+    where
+        T: Real,
+        K: Kernel<T, 1>,
+        N: NeighborSearch<T, 1>,
+        I: Integrator<T, 1>,
+        E: AcousticEquations<T, 1>,
+    {
+        let front = self.solution::<f64>().front(sim.t().as_f64());
+        let samples = self
+            .pressure_profile(sim)
+            .into_iter()
+            .map(|[x, p, exact]| (x <= front, p, exact));
+        ErrorNorms::from_samples(samples, self.amplitude)
+    }
+
+    /// Position (m), SPH pressure and exact pressure (Pa) at the simulation's time of
+    /// every fluid particle of the pipe, in lattice order.
+    ///
+    /// The fluid particles that trimming left out ([`Simulation::original_indices`]
+    /// says which were kept) are listed at rest, at their initial position with zero
+    /// pressure: the state they have in the full pipe to within the trimming margin.
+    /// A simulation whose indices do not fit this pipe's lattice is listed as it is.
+    pub fn pressure_profile<T, K, N, I, E>(
+        &self,
+        sim: &PipeSimulation<T, K, N, I, E>,
+    ) -> Vec<[f64; 3]>
     where
         T: Real,
         K: Kernel<T, 1>,
@@ -380,14 +440,36 @@ impl Pipe1d {
     {
         let exact = self.solution::<f64>();
         let t = sim.t().as_f64();
-        let front = exact.front(t);
         let particles = sim.particles();
-        let samples = (0..particles.len())
-            .filter(|&i| particles.role()[i] == Role::Fluid)
-            .map(|i| {
-                let x = particles.x()[i][0].as_f64();
-                (x <= front, sim.pressure(i).as_f64(), exact.pressure(x, t))
-            });
-        ErrorNorms::from_samples(samples, self.amplitude)
+        let simulated = |i: usize| {
+            let x = particles.x()[i][0].as_f64();
+            [x, sim.pressure(i).as_f64(), exact.pressure(x, t)]
+        };
+        let (i_min, i_source, i_max) = self.index_range();
+        let lattice = usize::try_from(i_max - i_min + 1).unwrap_or(0);
+        let kept = sim.original_indices();
+        let fits = kept.len() <= lattice && kept.iter().all(|&k| k < lattice);
+        if !fits || kept.len() == lattice {
+            return (0..particles.len())
+                .filter(|&i| particles.role()[i] == Role::Fluid)
+                .map(simulated)
+                .collect();
+        }
+        let mut at = vec![usize::MAX; lattice];
+        for (i, &k) in kept.iter().enumerate() {
+            at[k] = i;
+        }
+        let mut profile = Vec::with_capacity(lattice);
+        for (k, &i) in at.iter().enumerate() {
+            if i != usize::MAX {
+                if particles.role()[i] == Role::Fluid {
+                    profile.push(simulated(i));
+                }
+            } else if i_min + k as i64 >= i_source {
+                let x = T::of((i_min + k as i64) as f64 * self.dx).as_f64();
+                profile.push([x, 0.0, exact.pressure(x, t)]);
+            }
+        }
+        profile
     }
 }
