@@ -25,7 +25,9 @@
 //! them: before every observer call and every check of the fields, at the end of a run
 //! and in [`Simulation::with_particles_mut`]. Their fields are a pure function of their
 //! position and the time, so what a user reads is bitwise what driving every particle
-//! at every call gives.
+//! at every call gives. In the paper's pipe a step evaluates the source 250 + 6 times
+//! instead of 500: the quiet particles' positions need their velocity at every half
+//! step, whoever reads them (trimming, [`Trim`], leaves them out altogether).
 
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
@@ -666,6 +668,7 @@ where
 
     /// Advances to `t_end` (s) in whole steps of at most `dt`, calling `observer` after
     /// every step; the observer stops the run early by returning `ControlFlow::Break`.
+    /// It sees every particle, driven ones included, at the current time.
     ///
     /// Fails with [`Error::NonFinite`] if a field becomes NaN or infinite, and with
     /// [`Error::Unbounded`] if it grows past the growth bound (both checked every
@@ -1171,5 +1174,29 @@ mod tests {
         .build()
         .unwrap();
         lazy_driving_matches_driving_all(sim, &[0.001, 0.004]);
+    }
+
+    /// In the paper's pipe the fluid's lists (radius 2 h + 0.1 h = 0.273 m) name the six
+    /// driven particles at x = -0.04 m ... -0.24 m; the other 244 are quiet.
+    #[test]
+    fn the_papers_pipe_drives_six_particles_for_its_rates() {
+        let pipe = crate::Pipe1d {
+            trim: false,
+            ..crate::Pipe1d::table1()
+        };
+        let sim = pipe.build::<f64>().unwrap();
+        let x = sim.particles().x();
+        let named: Vec<f64> = sim
+            .system
+            .driven_interacting
+            .iter()
+            .map(|&i| x[i as usize][0])
+            .collect();
+        assert_eq!(named.len(), 6, "{named:?}");
+        assert!(
+            named.iter().all(|&x| (-0.25..0.0).contains(&x)),
+            "{named:?}"
+        );
+        assert_eq!(sim.system.driven_quiet.len(), 244);
     }
 }

@@ -73,7 +73,9 @@ pub trait AcousticSystem<T: Real, const D: usize> {
 /// Advances an [`AcousticSystem`] by one time step.
 ///
 /// Only particles with [`Role::Fluid`](crate::Role::Fluid) are integrated; after a step
-/// the driven particles hold their prescribed values at the new time.
+/// the driven particles hold their prescribed values at the new time (those no rate
+/// reads may lag until the system brings them up to date, see
+/// [`AcousticSystem::drive_interacting`]).
 ///
 /// # Example: forward Euler, as a user-defined integrator
 ///
