@@ -288,7 +288,8 @@ impl Pipe1d {
         Particles::at_rest(x, T::of(self.rho0 * self.dx), role)
     }
 
-    /// The pipe with the default kernel, search and integrator.
+    /// The pipe with the default kernel, search and integrator, leaving out what
+    /// [`trim_rule`](Self::trim_rule) names (as every `build` method does).
     pub fn build<T: Real>(&self) -> Result<PipeSimulation<T>> {
         self.build_with(CubicSpline, AllPairs, LeapFrog::new())
     }
