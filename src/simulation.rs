@@ -342,6 +342,7 @@ pub struct Simulation<
     system: SphSystem<T, D, K, N, E, S, B>,
     integrator: I,
     original_indices: Vec<usize>,
+    valid_until: Option<T>,
     t: T,
     dt: T,
     steps: u64,
@@ -602,6 +603,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 });
             }
         }
+        let untrimmed = self.particles.len();
         let (particles, original_indices) = self.settings.trim.apply(
             self.particles,
             self.kernel.support_radius(self.settings.h) + skin,
@@ -640,6 +642,11 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         Ok(Simulation {
             system,
             integrator: self.integrator,
+            valid_until: if original_indices.len() < untrimmed {
+                self.settings.trim.valid_until
+            } else {
+                None
+            },
             original_indices,
             t: self.settings.t0,
             dt,
@@ -694,6 +701,15 @@ where
                 value: t_end.as_f64(),
                 reason: "must not be before the current time",
             });
+        }
+        if let Some(limit) = self.valid_until {
+            if t_end > limit + limit.abs() * T::of(1e-9) {
+                return Err(Error::InvalidParameter {
+                    name: "t_end",
+                    value: t_end.as_f64(),
+                    reason: "is past the end time the scene was trimmed for (Trim::valid_until)",
+                });
+            }
         }
         let start = Instant::now();
         let builds_before = self.system.builds;

@@ -41,6 +41,11 @@ pub struct Trim<T> {
     /// time by a margin that covers the numerical precursor. Ignored when the scene has
     /// no driven particle.
     pub reach: Option<T>,
+    /// The latest end time (s) the trimmed scene is valid for: the time the `reach`
+    /// rule was sized for. [`Simulation::run`](crate::Simulation::run) refuses to run a
+    /// scene trimmed by `reach` past it, since the wave would then meet the cut.
+    /// `None`: no limit (only sound with `reach: None`).
+    pub valid_until: Option<T>,
 }
 
 impl<T: Real> Trim<T> {
@@ -49,6 +54,7 @@ impl<T: Real> Trim<T> {
         Self {
             driven_margin: None,
             reach: None,
+            valid_until: None,
         }
     }
 
@@ -65,6 +71,7 @@ impl<T: Real> Trim<T> {
         Self {
             driven_margin: Some(T::of(2.0) * h),
             reach: Some(T::of(1.25) * c0 * t_end + T::of(20.0) * h),
+            valid_until: Some(t_end),
         }
     }
 
@@ -80,7 +87,11 @@ impl<T: Real> Trim<T> {
         radius: T,
         domain: &B,
     ) -> Result<(Particles<T, D>, Vec<usize>)> {
-        for (name, value) in [("driven_margin", self.driven_margin), ("reach", self.reach)] {
+        for (name, value) in [
+            ("driven_margin", self.driven_margin),
+            ("reach", self.reach),
+            ("valid_until", self.valid_until),
+        ] {
             if let Some(v) = value {
                 if !(v.is_finite() && v >= T::zero()) {
                     return Err(Error::InvalidParameter {

@@ -152,6 +152,7 @@ fn trimming_the_driven_region_alone_changes_nothing() {
     let trim = Trim {
         driven_margin: Some(2.0 * pipe.h()),
         reach: None,
+        valid_until: None,
     };
     let mut trimmed = pipe_simulation(&pipe, trim);
     trimmed.run(pipe.t_end).unwrap();
@@ -177,6 +178,7 @@ fn bad_trim_rules_are_errors() {
     let bad = Trim {
         driven_margin: Some(f64::NAN),
         reach: None,
+        valid_until: None,
     };
     let equations = LinearAcoustics::new(1.0, 340.0).unwrap();
     let source = PlaneWave::new(50.0, 50.0, 340.0, 1.0, [1.0]).unwrap();
@@ -196,4 +198,27 @@ fn bad_trim_rules_are_errors() {
             ..
         })
     ));
+}
+
+#[test]
+fn a_trimmed_pipe_refuses_to_run_past_the_time_it_was_trimmed_for() {
+    let pipe = Pipe1d {
+        dx: 0.2,
+        ..Pipe1d::table1()
+    };
+    let mut trimmed = pipe.build::<f64>().unwrap();
+    assert!(trimmed.original_indices().len() < pipe.particles::<f64>().unwrap().len());
+    assert!(matches!(
+        trimmed.run(2.0 * pipe.t_end),
+        Err(Error::InvalidParameter { name: "t_end", .. })
+    ));
+    // Up to its end time it runs, and a whole pipe has no such limit.
+    trimmed.run(pipe.t_end).unwrap();
+    let mut whole = Pipe1d {
+        trim: false,
+        ..pipe
+    }
+    .build::<f64>()
+    .unwrap();
+    whole.run(2.0 * pipe.t_end).unwrap();
 }

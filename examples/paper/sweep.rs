@@ -102,9 +102,11 @@ impl Case {
         }
     }
 
-    /// The scene of this case.
+    /// The scene of this case: the paper's whole pipe (no trimming), so that run times
+    /// compare with the paper's cost study.
     pub fn pipe(&self) -> Pipe1d {
         Pipe1d {
+            trim: false,
             dx: self.dx,
             h_ratio: self.h_ratio,
             courant: self.courant,
