@@ -92,6 +92,27 @@ pub enum Error {
         /// Their distance (m).
         distance: f64,
     },
+
+    /// A scene would hold more lattice points than its limit; refused before allocating.
+    #[error("too many particles: the lattice holds {count} points, the limit is {limit}")]
+    TooManyParticles {
+        /// Lattice points asked for (a lower bound when the count overflowed).
+        count: f64,
+        /// The limit in force.
+        limit: usize,
+    },
+
+    /// A wall passes (nearly) through a lattice particle, which would (nearly) coincide
+    /// with its own mirror image.
+    #[error("wall {wall} passes {distance} m from a lattice particle (closer than {clearance} m)")]
+    WallThroughParticle {
+        /// Index of the wall, in the order the scene was given them.
+        wall: usize,
+        /// Signed distance of the particle from the wall (m).
+        distance: f64,
+        /// The smallest distance allowed (m).
+        clearance: f64,
+    },
 }
 
 impl Error {

@@ -1,6 +1,7 @@
 //! Ready-made scenes: particle layouts, sources and their exact solutions.
 //!
-//! [`Pipe1d`] is the paper's one-dimensional pipe.
+//! [`Pipe1d`] is the paper's one-dimensional pipe. [`LatticeScene`] builds general scenes
+//! on a lattice in 1D, 2D or 3D from [`Region`]s.
 
 mod pipe_1d;
 
@@ -21,3 +22,12 @@ pub use interference_1d::{Interference1d, InterferenceOutcome};
 mod sponge_tone_1d;
 
 pub use sponge_tone_1d::SpongeTone1d;
+
+mod lattice;
+mod region;
+
+pub use lattice::{
+    DomainSpec, LatticeScene, LayerSet, NoSponge, NoWalls, Periodic, SceneParts, SpongeLayers,
+    WallSet, Walls, DEFAULT_MAX_PARTICLES, WALL_CLEARANCE,
+};
+pub use region::Region;

@@ -3,13 +3,14 @@
 use core::ops::ControlFlow;
 
 use super::interference_1d::RampedWave;
-use crate::boundary::{MirrorWalls, Sponge, SpongeLayer, Wall};
+use super::lattice::{LatticeScene, SceneParts};
+use super::region::Region;
+use crate::boundary::{SpongeLayer, Wall};
 use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::particles::{Particles, Role};
+use crate::neighbor::Open;
 use crate::scalar::Real;
-use crate::simulation::SimulationBuilder;
 
 /// A tone of wavelength `wavelength`, switched on over one period by a driven region
 /// at `x < 0`, runs through `4` wavelengths of pipe into a [`SpongeLayer`]
@@ -64,24 +65,36 @@ impl Default for SpongeTone1d {
 }
 
 impl SpongeTone1d {
-    /// Runs `n` particles from the driven region with `equations`; returns the pressure
+    /// Cells of the driven region at `x < 0`: a kernel support and one spacing.
+    fn driven_depth(&self) -> i64 {
+        let support = Kernel::<f64, 1>::support_radius(&CubicSpline, self.h_ratio * self.dx);
+        (support / self.dx).ceil() as i64 + 1
+    }
+
+    /// The lattice of `n` fluid particles at `x = (i + 1/2) dx` behind the driven
+    /// region at `x < 0`.
+    fn lattice<T: Real>(&self, n: usize) -> Result<LatticeScene<T, 1>> {
+        let lo = T::of(-(self.driven_depth() as f64) * self.dx);
+        let hi = T::of(n as f64 * self.dx);
+        Ok(LatticeScene::new(
+            Region::cuboid([lo], [hi])?,
+            T::of(self.dx),
+            T::of(self.rho0),
+        )?
+        .lattice_origin([T::zero()])
+        .driven(Region::half_space([T::zero()], [-T::one()])?))
+    }
+
+    /// Runs the scene's parts from the driven region at `x < 0`; returns the pressure
     /// of the first `keep` fluid particles at every step of the last period.
     fn pressures<T: Real, E: AcousticEquations<T, 1> + Clone>(
         &self,
-        n: usize,
-        equations: E,
+        parts: SceneParts<T, 1, E, Open>,
         keep: usize,
         t_end: f64,
     ) -> Result<Vec<Vec<f64>>> {
         let h = self.h_ratio * self.dx;
-        let support = Kernel::<f64, 1>::support_radius(&CubicSpline, h);
-        let depth = (support / self.dx).ceil() as i64 + 1;
-        let x: Vec<[T; 1]> = (-depth..n as i64)
-            .map(|i| [T::of((i as f64 + 0.5) * self.dx)])
-            .collect();
-        let role: Vec<Role> = (-depth..n as i64)
-            .map(|i| if i < 0 { Role::Driven } else { Role::Fluid })
-            .collect();
+        let depth = self.driven_depth();
         let period = self.wavelength / self.c0;
         let source = RampedWave {
             amplitude: T::one(),
@@ -92,15 +105,10 @@ impl SpongeTone1d {
             origin: T::zero(),
             direction: T::one(),
         };
-        let particles = Particles::at_rest(x, T::of(self.rho0 * self.dx), role)?;
-        let mut sim = SimulationBuilder::new(
-            particles,
-            equations.clone(),
-            source,
-            T::of(h),
-            T::of(self.courant * h / self.c0),
-        )
-        .build()?;
+        let equations = parts.equations.clone();
+        let mut sim = parts
+            .into_builder(source, T::of(h), T::of(self.courant * h / self.c0))?
+            .build()?;
         let first = depth as usize;
         let mut out = Vec::new();
         sim.run_with(T::of(t_end), |view| {
@@ -158,13 +166,14 @@ impl SpongeTone1d {
             return Err(Error::TimeStepAboveLimit { dt, limit });
         }
         let keep = (x_sponge / self.dx).floor() as usize;
-        let equations = Sponge::new(
-            MirrorWalls::new(linear, vec![Wall::rigid([T::of(x_wall)], [-T::one()])?]),
-            vec![layer],
-        );
-        let with_sponge = self.pressures::<T, _>(n, equations, keep, t_end)?;
+        let with_sponge = self
+            .lattice::<T>(n)?
+            .wall(Wall::rigid([T::of(x_wall)], [-T::one()])?)
+            .sponge(layer)
+            .parts(linear)?;
+        let with_sponge = self.pressures(with_sponge, keep, t_end)?;
         let n_free = ((x_wall + x_sponge) / self.dx).round() as usize;
-        let free = self.pressures::<T, _>(n_free, linear, keep, t_end)?;
+        let free = self.pressures(self.lattice::<T>(n_free)?.parts(linear)?, keep, t_end)?;
         let lo = (1.5 * self.wavelength / self.dx).ceil() as usize;
         let mut reflected = 0.0f64;
         for (a, b) in with_sponge.iter().zip(&free) {

@@ -2,13 +2,14 @@
 
 use core::ops::ControlFlow;
 
-use crate::boundary::{MirrorWalls, Wall};
+use super::lattice::LatticeScene;
+use super::region::Region;
+use crate::boundary::Wall;
 use crate::equations::{LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::particles::{Particles, Role};
 use crate::scalar::Real;
-use crate::simulation::{RunStats, SimulationBuilder};
+use crate::simulation::RunStats;
 use crate::source::NoSource;
 
 /// A pipe of length `length` closed by rigid walls at `x = 0` and `x = length`, started
@@ -115,34 +116,27 @@ impl StandingWave1d {
             });
         }
         let k = core::f64::consts::PI / length;
-        let x: Vec<[T; 1]> = (0..n)
-            .map(|i| [T::of((i as f64 + 0.5) * self.dx)])
-            .collect();
-        let mut particles =
-            Particles::at_rest(x, T::of(self.rho0 * self.dx), vec![Role::Fluid; n])?;
-        let fields = particles.fields_mut();
+        let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
+            .with_linearisation(Linearisation::Strict);
+        // Particles at x = (i + 1/2) dx, walls midway between the end particles and
+        // their images.
+        let mut parts = LatticeScene::new(
+            Region::cuboid([T::zero()], [T::of(length)])?,
+            T::of(self.dx),
+            T::of(self.rho0),
+        )?
+        .wall(Wall::rigid([T::zero()], [T::one()])?)
+        .wall(Wall::rigid([T::of(length)], [-T::one()])?)
+        .parts(linear)?;
         let weights: Vec<f64> = (0..n)
             .map(|i| (k * (i as f64 + 0.5) * self.dx).cos())
             .collect();
-        for (drho, w) in fields.drho.iter_mut().zip(&weights) {
+        for (drho, w) in parts.particles.fields_mut().drho.iter_mut().zip(&weights) {
             *drho = T::of(self.amplitude * w / (self.c0 * self.c0));
         }
-        let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
-            .with_linearisation(Linearisation::Strict);
-        let walls = vec![
-            Wall::rigid([T::zero()], [T::one()])?,
-            Wall::rigid([T::of(length)], [-T::one()])?,
-        ];
         let dt = self.courant * h / self.c0;
         let f_exact = self.c0 / (2.0 * length);
-        let mut sim = SimulationBuilder::new(
-            particles,
-            MirrorWalls::new(linear, walls),
-            NoSource,
-            T::of(h),
-            T::of(dt),
-        )
-        .build()?;
+        let mut sim = parts.into_builder(NoSource, T::of(h), T::of(dt))?.build()?;
         let modal = |drho: &[T]| -> f64 {
             drho.iter()
                 .zip(&weights)

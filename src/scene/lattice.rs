@@ -1,0 +1,662 @@
+//! A general scene builder: particles on a cell-centred lattice, roles, walls, sponges
+//! and periodic boxes assigned by region, validated, handed to a [`SimulationBuilder`].
+//!
+//! [`LatticeScene`] fills a bounded [`Region`] with particles at the centres of the cubic
+//! cells of spacing `dx` (`x = origin + (m + 1/2) dx`, `m` an integer vector), each of
+//! mass `rho0 dx^D`, and then
+//!
+//! - marks the particles inside [`driven`](LatticeScene::driven) regions as
+//!   [`Role::Driven`] (their fields come from the simulation's source),
+//! - leaves out those inside [`exclude`](LatticeScene::exclude) regions and those behind
+//!   a [`wall`](LatticeScene::wall) (a wall bounds the fluid; rigid or soft, through
+//!   [`MirrorWalls`]),
+//! - damps in absorbing [`sponge`](LatticeScene::sponge) layers (through [`Sponge`]),
+//! - or makes the filled box [`periodic`](LatticeScene::periodic) (a [`PeriodicBox`]
+//!   domain).
+//!
+//! The scene carries only what it was asked for, in its type: walls and sponges are
+//! type parameters (`NoWalls`/[`Walls`], `NoSponge`/[`SpongeLayers`], [`Open`]/[`PeriodicBox`]),
+//! so [`parts`](LatticeScene::parts) hands back exactly `E` for a scene without walls
+//! or sponges, `MirrorWalls<E, T, D>` with walls, `Sponge<MirrorWalls<E, T, D>, T, D>`
+//! with both: a scene with no walls pays nothing for them.
+//!
+//! Lattice positions and the mass are computed in `f64` and rounded once to `T`.
+
+use crate::boundary::{MirrorWalls, Sponge, SpongeLayer, Wall};
+use crate::error::{positive, Error, Result};
+use crate::integrator::LeapFrog;
+use crate::kernel::{CubicSpline, Kernel};
+use crate::neighbor::{AllPairs, Domain, Open, PeriodicBox};
+use crate::particles::{Particles, Role};
+use crate::scalar::Real;
+use crate::simulation::SimulationBuilder;
+
+use super::region::Region;
+
+/// The largest lattice a scene builds unless told otherwise
+/// ([`LatticeScene::max_particles`]): 2^24 = 16 777 216 lattice points.
+pub const DEFAULT_MAX_PARTICLES: usize = 1 << 24;
+
+/// The smallest distance, in units of `dx`, a wall may pass from a lattice point it
+/// keeps: closer, a particle and its mirror image (nearly) coincide. A wall midway
+/// between two lattice planes, as [`MirrorWalls`] wants it, is `dx / 2` from both.
+pub const WALL_CLEARANCE: f64 = 0.25;
+
+/// Walls of a scene as a type: [`NoWalls`] or [`Walls`]. It decides the equations type.
+pub trait WallSet<T: Real, const D: usize> {
+    /// The equations `E` bounded by these walls.
+    type Equations<E>;
+    /// The walls (none for [`NoWalls`]).
+    fn as_slice(&self) -> &[Wall<T, D>];
+    /// These walls and one more.
+    fn with(self, wall: Wall<T, D>) -> Walls<T, D>;
+    /// Wraps `inner` in the walls ([`NoWalls`]: `inner` itself).
+    fn wrap<E>(self, inner: E) -> Self::Equations<E>;
+}
+
+/// A scene without walls: its equations are the plain ones.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NoWalls;
+
+/// A scene's walls, turned into [`MirrorWalls`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walls<T, const D: usize>(Vec<Wall<T, D>>);
+
+impl<T: Real, const D: usize> WallSet<T, D> for NoWalls {
+    type Equations<E> = E;
+    fn as_slice(&self) -> &[Wall<T, D>] {
+        &[]
+    }
+    fn with(self, wall: Wall<T, D>) -> Walls<T, D> {
+        Walls(vec![wall])
+    }
+    fn wrap<E>(self, inner: E) -> E {
+        inner
+    }
+}
+
+impl<T: Real, const D: usize> WallSet<T, D> for Walls<T, D> {
+    type Equations<E> = MirrorWalls<E, T, D>;
+    fn as_slice(&self) -> &[Wall<T, D>] {
+        &self.0
+    }
+    fn with(mut self, wall: Wall<T, D>) -> Walls<T, D> {
+        self.0.push(wall);
+        self
+    }
+    fn wrap<E>(self, inner: E) -> MirrorWalls<E, T, D> {
+        MirrorWalls::new(inner, self.0)
+    }
+}
+
+/// Sponge layers of a scene as a type: [`NoSponge`] or [`SpongeLayers`].
+pub trait LayerSet<T: Real, const D: usize> {
+    /// The equations `E` with these layers.
+    type Equations<E>;
+    /// The layers (none for [`NoSponge`]).
+    fn as_slice(&self) -> &[SpongeLayer<T, D>];
+    /// These layers and one more.
+    fn with(self, layer: SpongeLayer<T, D>) -> SpongeLayers<T, D>;
+    /// Wraps `inner` in the layers ([`NoSponge`]: `inner` itself).
+    fn wrap<E>(self, inner: E) -> Self::Equations<E>;
+}
+
+/// A scene without absorbing layers.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NoSponge;
+
+/// A scene's absorbing layers, turned into [`Sponge`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpongeLayers<T, const D: usize>(Vec<SpongeLayer<T, D>>);
+
+impl<T: Real, const D: usize> LayerSet<T, D> for NoSponge {
+    type Equations<E> = E;
+    fn as_slice(&self) -> &[SpongeLayer<T, D>] {
+        &[]
+    }
+    fn with(self, layer: SpongeLayer<T, D>) -> SpongeLayers<T, D> {
+        SpongeLayers(vec![layer])
+    }
+    fn wrap<E>(self, inner: E) -> E {
+        inner
+    }
+}
+
+impl<T: Real, const D: usize> LayerSet<T, D> for SpongeLayers<T, D> {
+    type Equations<E> = Sponge<E, T, D>;
+    fn as_slice(&self) -> &[SpongeLayer<T, D>] {
+        &self.0
+    }
+    fn with(mut self, layer: SpongeLayer<T, D>) -> SpongeLayers<T, D> {
+        self.0.push(layer);
+        self
+    }
+    fn wrap<E>(self, inner: E) -> Sponge<E, T, D> {
+        Sponge::new(inner, self.0)
+    }
+}
+
+/// A scene on a cell-centred lattice of spacing `dx` (m): the particles of a filled
+/// region, with roles, walls `W`, sponge layers `A` and domain `B` (see the
+/// [module docs](self)).
+///
+/// Validation (errors, never panics): `dx` and `rho0` finite and > 0; the fill region
+/// bounded; a box fill whose faces lie on lattice cell faces (a whole number of `dx`
+/// from the lattice origin, to 1e-6 dx plus the round-off of `T`); at most
+/// [`max_particles`](Self::max_particles) lattice points, refused before anything is
+/// allocated ([`Error::TooManyParticles`]); no wall within
+/// [`WALL_CLEARANCE`]` dx` of a lattice point it keeps ([`Error::WallThroughParticle`]);
+/// at least one fluid particle ([`Error::EmptyDomain`]); every sponge layer over at
+/// least one fluid particle; a periodic box only for a box fill. With `h` and `dt`
+/// ([`SceneParts::into_builder`]): no particle within the kernel support of two walls
+/// (corners need images of images, which [`MirrorWalls`] does not add) and
+/// `sigma_max dt <= 1` for every sponge layer.
+///
+/// # Example: a closed 2D duct with a driven end
+///
+/// ```
+/// use sph_acoustics::scene::{LatticeScene, Region};
+/// use sph_acoustics::*;
+///
+/// let dx = 0.05_f64;
+/// // Fluid in [0, 2] x [0, 0.5], driven particles in [-0.25, 0) along x.
+/// let scene = LatticeScene::new(Region::cuboid([-0.25, 0.0], [2.0, 0.5])?, dx, 1.0)?
+///     .driven(Region::half_space([0.0, 0.0], [-1.0, 0.0])?)
+///     .wall(Wall::rigid([2.0, 0.0], [-1.0, 0.0])?)
+///     .periodic_free(); // (no periodic axes: open in y)
+/// let linear = LinearAcoustics::new(1.0, 340.0)?.with_linearisation(Linearisation::Strict);
+/// let parts = scene.parts(linear)?;
+/// assert_eq!(parts.particles.len(), 45 * 10);
+/// assert_eq!(parts.particles.fluid_count(), 40 * 10);
+/// // The equations type says what the scene holds: walls, no sponge.
+/// let _: &MirrorWalls<LinearAcoustics<f64>, f64, 2> = &parts.equations;
+/// let h = 1.3 * dx;
+/// let source = PlaneWave::new(1.0, 2000.0, 340.0, 1.0, [1.0, 0.0])?;
+/// let mut sim = parts.into_builder(source, h, 0.3 * h / 340.0)?.build()?;
+/// sim.run(1e-4)?;
+/// # Ok::<(), sph_acoustics::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct LatticeScene<T, const D: usize, W = NoWalls, A = NoSponge, B = Open> {
+    fill: Region<T, D>,
+    dx: T,
+    rho0: T,
+    origin: Option<[T; D]>,
+    driven: Vec<Region<T, D>>,
+    excluded: Vec<Region<T, D>>,
+    max_particles: usize,
+    walls: W,
+    layers: A,
+    domain: B,
+}
+
+/// What a [`LatticeScene`] builds: the particles, the equations (wrapped in the scene's
+/// walls and sponges, if any) and the domain, ready for a [`SimulationBuilder`].
+///
+/// Edit the particles (initial fields, for example through
+/// [`Particles::fields_mut`]) before [`into_builder`](Self::into_builder).
+#[derive(Debug, Clone)]
+pub struct SceneParts<T, const D: usize, E, B> {
+    /// The particles, at rest, in lattice order (axis 0 slowest).
+    pub particles: Particles<T, D>,
+    /// The equations with the scene's boundaries.
+    pub equations: E,
+    /// [`Open`] space or the [`PeriodicBox`].
+    pub domain: B,
+    walls: Vec<Wall<T, D>>,
+    layers: Vec<SpongeLayer<T, D>>,
+}
+
+impl<T: Real, const D: usize> LatticeScene<T, D> {
+    /// A scene filling the bounded region `fill` with particles at spacing `dx` (m), of
+    /// mass `rho0 dx^D` (`rho0` in kg/m^D), all fluid, in open space. The lattice origin
+    /// (a cell corner) is the lower corner of `fill`'s bounding box unless
+    /// [`lattice_origin`](Self::lattice_origin) moves it.
+    pub fn new(fill: Region<T, D>, dx: T, rho0: T) -> Result<Self> {
+        positive("dx", dx.as_f64())?;
+        positive("rho0", rho0.as_f64())?;
+        if D == 0 {
+            return Err(Error::InvalidParameter {
+                name: "D",
+                value: 0.0,
+                reason: "a lattice needs at least one dimension",
+            });
+        }
+        if fill.bounds().is_none() {
+            return Err(Error::InvalidParameter {
+                name: "fill",
+                value: f64::INFINITY,
+                reason: "the filled region must be bounded (a box or a ball, not a half-space)",
+            });
+        }
+        Ok(Self {
+            fill,
+            dx,
+            rho0,
+            origin: None,
+            driven: Vec::new(),
+            excluded: Vec::new(),
+            max_particles: DEFAULT_MAX_PARTICLES,
+            walls: NoWalls,
+            layers: NoSponge,
+            domain: Open,
+        })
+    }
+}
+
+impl<T: Real, const D: usize, W, A, B> LatticeScene<T, D, W, A, B> {
+    /// Moves the lattice: its cells have a corner at `origin` (m). A box fill's faces
+    /// must still lie on cell faces.
+    pub fn lattice_origin(mut self, origin: [T; D]) -> Self {
+        self.origin = Some(origin);
+        self
+    }
+
+    /// Marks the particles inside `region` as [`Role::Driven`] (several calls add up).
+    pub fn driven(mut self, region: Region<T, D>) -> Self {
+        self.driven.push(region);
+        self
+    }
+
+    /// Leaves out the lattice points inside `region` (an obstacle, a cavity).
+    pub fn exclude(mut self, region: Region<T, D>) -> Self {
+        self.excluded.push(region);
+        self
+    }
+
+    /// Raises or lowers the largest number of lattice points the scene will scan and
+    /// allocate (default [`DEFAULT_MAX_PARTICLES`]).
+    pub fn max_particles(mut self, limit: usize) -> Self {
+        self.max_particles = limit;
+        self
+    }
+
+    /// Particle spacing (m).
+    pub fn dx(&self) -> T {
+        self.dx
+    }
+
+    /// Mass of each particle, `rho0 dx^D` (kg; per unit cross-section in 1D).
+    pub fn mass(&self) -> T {
+        T::of(self.rho0.as_f64() * self.dx.as_f64().powi(D as i32))
+    }
+
+    /// The scene with `wall` too: a rigid or soft plane through [`MirrorWalls`]; lattice
+    /// points behind it are left out.
+    pub fn wall(self, wall: Wall<T, D>) -> LatticeScene<T, D, Walls<T, D>, A, B>
+    where
+        T: Real,
+        W: WallSet<T, D>,
+    {
+        LatticeScene {
+            fill: self.fill,
+            dx: self.dx,
+            rho0: self.rho0,
+            origin: self.origin,
+            driven: self.driven,
+            excluded: self.excluded,
+            max_particles: self.max_particles,
+            walls: self.walls.with(wall),
+            layers: self.layers,
+            domain: self.domain,
+        }
+    }
+
+    /// The scene with the absorbing `layer` too (through [`Sponge`]); it must lie over
+    /// at least one fluid particle.
+    pub fn sponge(self, layer: SpongeLayer<T, D>) -> LatticeScene<T, D, W, SpongeLayers<T, D>, B>
+    where
+        T: Real,
+        A: LayerSet<T, D>,
+    {
+        LatticeScene {
+            fill: self.fill,
+            dx: self.dx,
+            rho0: self.rho0,
+            origin: self.origin,
+            driven: self.driven,
+            excluded: self.excluded,
+            max_particles: self.max_particles,
+            walls: self.walls,
+            layers: self.layers.with(layer),
+            domain: self.domain,
+        }
+    }
+}
+
+/// The domain of a scene as a type: [`Open`] space or [`Periodic`] axes of the filled
+/// box.
+pub trait DomainSpec<T: Real, const D: usize> {
+    /// The [`Domain`] the simulation measures separations in.
+    type Domain;
+    /// The domain for a fill with bounding box `(lo, hi)` (m); `is_box` tells whether
+    /// the fill is that box.
+    fn domain(&self, lo: [T; D], hi: [T; D], is_box: bool) -> Result<Self::Domain>;
+}
+
+/// Periodic along the axes marked `true`: the filled box becomes a [`PeriodicBox`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Periodic<const D: usize>(pub [bool; D]);
+
+impl<T: Real, const D: usize> DomainSpec<T, D> for Open {
+    type Domain = Open;
+    fn domain(&self, _lo: [T; D], _hi: [T; D], _is_box: bool) -> Result<Open> {
+        Ok(Open)
+    }
+}
+
+impl<T: Real, const D: usize> DomainSpec<T, D> for Periodic<D> {
+    type Domain = PeriodicBox<T, D>;
+    fn domain(&self, lo: [T; D], hi: [T; D], is_box: bool) -> Result<PeriodicBox<T, D>> {
+        if !is_box && self.0.iter().any(|&p| p) {
+            return Err(Error::InvalidParameter {
+                name: "fill",
+                value: f64::NAN,
+                reason: "a periodic scene must fill a box",
+            });
+        }
+        PeriodicBox::new(lo, hi, self.0)
+    }
+}
+
+impl<T: Real, const D: usize, W, A> LatticeScene<T, D, W, A, Open> {
+    /// Makes the filled box periodic along the axes marked `true` (a [`PeriodicBox`]
+    /// from the box's lower to its upper corner); fails at [`parts`](Self::parts)
+    /// unless the fill is a box. The simulation builder refuses equations that measure
+    /// separations in open space only (at present walls and sponges).
+    pub fn periodic(self, axes: [bool; D]) -> LatticeScene<T, D, W, A, Periodic<D>> {
+        LatticeScene {
+            fill: self.fill,
+            dx: self.dx,
+            rho0: self.rho0,
+            origin: self.origin,
+            driven: self.driven,
+            excluded: self.excluded,
+            max_particles: self.max_particles,
+            walls: self.walls,
+            layers: self.layers,
+            domain: Periodic(axes),
+        }
+    }
+}
+
+/// Tolerance (in `dx`) for a box face on a cell face, plus 16 units of round-off of `T`
+/// per cell of distance from the origin.
+const FACE_TOLERANCE: f64 = 1e-6;
+
+impl<T, const D: usize, W, A, B> LatticeScene<T, D, W, A, B>
+where
+    T: Real,
+    W: WallSet<T, D>,
+    A: LayerSet<T, D>,
+    B: DomainSpec<T, D>,
+{
+    /// The cell index ranges `lo..hi` to scan along each axis, and the lattice origin.
+    fn index_ranges(&self) -> Result<([i64; D], [i64; D], [f64; D])> {
+        let dx = self.dx.as_f64();
+        // `new` refused unbounded fills.
+        let (lo, hi) = self.fill.bounds().ok_or(Error::InvalidParameter {
+            name: "fill",
+            value: f64::INFINITY,
+            reason: "the filled region must be bounded",
+        })?;
+        let origin = match self.origin {
+            Some(o) => {
+                for c in o.iter() {
+                    crate::error::finite("lattice origin", c.as_f64())?;
+                }
+                o.map(|c| c.as_f64())
+            }
+            None => lo.map(|c| c.as_f64()),
+        };
+        let (mut first, mut last) = ([0i64; D], [0i64; D]);
+        let mut count = 1.0f64;
+        let epsilon = T::epsilon().as_f64();
+        for k in 0..D {
+            let a = (lo[k].as_f64() - origin[k]) / dx;
+            let b = (hi[k].as_f64() - origin[k]) / dx;
+            let (fa, fb) = if self.fill.is_cuboid() {
+                for (name, v) in [("box lo", a), ("box hi", b)] {
+                    let tolerance = FACE_TOLERANCE + 16.0 * epsilon * v.abs().max(1.0);
+                    if !v.is_finite() || (v - v.round()).abs() > tolerance {
+                        return Err(Error::InvalidParameter {
+                            name,
+                            value: v,
+                            reason: "a box fill's faces must lie on lattice cell faces: \
+                                     a whole number of dx from the lattice origin \
+                                     (value: the distance in dx)",
+                        });
+                    }
+                }
+                (a.round(), b.round())
+            } else {
+                (a.floor(), b.ceil())
+            };
+            let cells = fb - fa;
+            count *= cells;
+            if count.is_nan() || count > self.max_particles as f64 || fa.abs().max(fb.abs()) > 1e15
+            {
+                return Err(Error::TooManyParticles {
+                    count,
+                    limit: self.max_particles,
+                });
+            }
+            first[k] = fa as i64;
+            last[k] = fb as i64;
+        }
+        Ok((first, last, origin))
+    }
+
+    /// Number of lattice points the scene scans (the fill's bounding lattice box),
+    /// an upper bound on the particles; fails as [`parts`](Self::parts) does for a
+    /// misaligned box or too many points.
+    pub fn lattice_points(&self) -> Result<usize> {
+        let (first, last, _) = self.index_ranges()?;
+        Ok((0..D).map(|k| (last[k] - first[k]) as usize).product())
+    }
+
+    /// Builds the particles (at rest, in lattice order: axis 0 slowest) and wraps
+    /// `equations` in the scene's walls and sponges; validates everything (see
+    /// [`LatticeScene`]).
+    #[allow(clippy::type_complexity)]
+    pub fn parts<E>(
+        self,
+        equations: E,
+    ) -> Result<SceneParts<T, D, A::Equations<W::Equations<E>>, B::Domain>> {
+        let (first, last, origin) = self.index_ranges()?;
+        let (lo, hi) = self.fill.bounds().ok_or(Error::EmptyDomain {
+            what: "unbounded fill",
+        })?;
+        let domain = self.domain.domain(lo, hi, self.fill.is_cuboid())?;
+        let dx = self.dx.as_f64();
+        let clearance = WALL_CLEARANCE * dx;
+        let mass = self.mass();
+        let capacity: usize = (0..D).map(|k| (last[k] - first[k]) as usize).product();
+        let mut x: Vec<[T; D]> = Vec::with_capacity(capacity);
+        let mut role = Vec::with_capacity(capacity);
+        let mut m = first;
+        'scan: loop {
+            let mut xi = [T::zero(); D];
+            for k in 0..D {
+                xi[k] = T::of(origin[k] + (m[k] as f64 + 0.5) * dx);
+            }
+            let keep = (self.fill.is_cuboid() || self.fill.contains(&xi))
+                && !self.excluded.iter().any(|r| r.contains(&xi));
+            let mut behind = false;
+            if keep {
+                for (w, wall) in self.walls.as_slice().iter().enumerate() {
+                    let d = wall.signed_distance(&xi).as_f64();
+                    if d.abs() < clearance {
+                        return Err(Error::WallThroughParticle {
+                            wall: w,
+                            distance: d,
+                            clearance,
+                        });
+                    }
+                    behind |= d < 0.0;
+                }
+            }
+            if keep && !behind {
+                x.push(xi);
+                role.push(if self.driven.iter().any(|r| r.contains(&xi)) {
+                    Role::Driven
+                } else {
+                    Role::Fluid
+                });
+            }
+            // Next multi-index, the last axis fastest.
+            let mut k = D;
+            loop {
+                if k == 0 {
+                    break 'scan;
+                }
+                k -= 1;
+                m[k] += 1;
+                if m[k] < last[k] {
+                    break;
+                }
+                m[k] = first[k];
+            }
+        }
+        if !role.contains(&Role::Fluid) {
+            return Err(Error::EmptyDomain {
+                what: "the scene holds no fluid particle",
+            });
+        }
+        for layer in self.layers.as_slice() {
+            let covers = x
+                .iter()
+                .zip(&role)
+                .any(|(xi, r)| *r == Role::Fluid && layer.sigma(xi) > T::zero());
+            if !covers {
+                return Err(Error::EmptyDomain {
+                    what: "a sponge layer lies over no fluid particle (outside the domain)",
+                });
+            }
+        }
+        let walls = self.walls.as_slice().to_vec();
+        let layers = self.layers.as_slice().to_vec();
+        let particles = Particles::at_rest(x, mass, role)?;
+        Ok(SceneParts {
+            particles,
+            equations: self.layers.wrap(self.walls.wrap(equations)),
+            domain,
+            walls,
+            layers,
+        })
+    }
+
+    /// [`parts`](Self::parts), then [`SceneParts::into_builder`]: the scene ready for a
+    /// [`SimulationBuilder`] with `source`, `h` (m) and `dt` (s).
+    #[allow(clippy::type_complexity)]
+    pub fn builder<E, S>(
+        self,
+        equations: E,
+        source: S,
+        h: T,
+        dt: T,
+    ) -> Result<
+        SimulationBuilder<
+            T,
+            D,
+            CubicSpline,
+            AllPairs,
+            A::Equations<W::Equations<E>>,
+            LeapFrog<T, D>,
+            S,
+            B::Domain,
+        >,
+    >
+    where
+        B::Domain: Domain<T, D>,
+    {
+        self.parts(equations)?.into_builder(source, h, dt)
+    }
+}
+
+impl<T: Real, const D: usize, E, B> SceneParts<T, D, E, B> {
+    /// The walls the equations hold.
+    pub fn walls(&self) -> &[Wall<T, D>] {
+        &self.walls
+    }
+
+    /// The sponge layers the equations hold.
+    pub fn layers(&self) -> &[SpongeLayer<T, D>] {
+        &self.layers
+    }
+
+    /// Sets `drho` and `u` of every particle from `fields(x)` (kg/m^D, m/s): an initial
+    /// state (driven particles are overwritten by the source when the simulation is
+    /// built).
+    pub fn set_fields(&mut self, mut fields: impl FnMut(&[T; D]) -> (T, [T; D])) {
+        let f = self.particles.fields_mut();
+        for i in 0..f.x.len() {
+            let (drho, u) = fields(&f.x[i]);
+            f.drho[i] = drho;
+            f.u[i] = u;
+        }
+    }
+
+    /// Checks the parts against the kernel support `support` (m) and the time step `dt`
+    /// (s): no fluid particle within `support` of two walls (a corner or a thin gap,
+    /// where single mirror images do not complete the support), and
+    /// `sigma_max dt <= 1` for every sponge layer (the explicit damping's limit).
+    pub fn check(&self, support: T, dt: T) -> Result<()> {
+        positive("support", support.as_f64())?;
+        positive("dt", dt.as_f64())?;
+        if self.walls.len() >= 2 {
+            let (x, role) = (self.particles.x(), self.particles.role());
+            for (i, xi) in x.iter().enumerate() {
+                if role[i] != Role::Fluid {
+                    continue;
+                }
+                let near = self
+                    .walls
+                    .iter()
+                    .filter(|w| w.signed_distance(xi) < support)
+                    .count();
+                if near >= 2 {
+                    return Err(Error::InvalidParameter {
+                        name: "walls",
+                        value: support.as_f64(),
+                        reason: "a particle lies within the kernel support (value) of two \
+                                 walls: corners and gaps under two supports need images of \
+                                 images, which MirrorWalls does not add",
+                    });
+                }
+            }
+        }
+        for layer in &self.layers {
+            let limit = 1.0 / layer.sigma_max().as_f64();
+            if dt.as_f64() > limit {
+                return Err(Error::TimeStepAboveLimit {
+                    dt: dt.as_f64(),
+                    limit,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// A [`SimulationBuilder`] for these parts, with `source`, smoothing length `h` (m)
+    /// and time step `dt` (s), the default kernel, search and integrator, after
+    /// [`check`](Self::check) with the [`CubicSpline`]'s support `2 h` (call `check`
+    /// yourself for a wider kernel).
+    #[allow(clippy::type_complexity)]
+    pub fn into_builder<S>(
+        self,
+        source: S,
+        h: T,
+        dt: T,
+    ) -> Result<SimulationBuilder<T, D, CubicSpline, AllPairs, E, LeapFrog<T, D>, S, B>>
+    where
+        B: Domain<T, D>,
+    {
+        positive("h", h.as_f64())?;
+        self.check(Kernel::<T, D>::support_radius(&CubicSpline, h), dt)?;
+        Ok(
+            SimulationBuilder::new(self.particles, self.equations, source, h, dt)
+                .domain(self.domain),
+        )
+    }
+}
