@@ -162,8 +162,7 @@ impl<T: Real, const D: usize> LayerSet<T, D> for SpongeLayers<T, D> {
 /// // Fluid in [0, 2] x [0, 0.5], driven particles in [-0.25, 0) along x.
 /// let scene = LatticeScene::new(Region::cuboid([-0.25, 0.0], [2.0, 0.5])?, dx, 1.0)?
 ///     .driven(Region::half_space([0.0, 0.0], [-1.0, 0.0])?)
-///     .wall(Wall::rigid([2.0, 0.0], [-1.0, 0.0])?)
-///     .periodic_free(); // (no periodic axes: open in y)
+///     .wall(Wall::rigid([2.0, 0.0], [-1.0, 0.0])?);
 /// let linear = LinearAcoustics::new(1.0, 340.0)?.with_linearisation(Linearisation::Strict);
 /// let parts = scene.parts(linear)?;
 /// assert_eq!(parts.particles.len(), 45 * 10);
