@@ -113,6 +113,15 @@ pub enum Error {
         /// The smallest distance allowed (m).
         clearance: f64,
     },
+
+    /// Output (a snapshot file, a folder) could not be written.
+    #[error("cannot write {path}: {reason}")]
+    Output {
+        /// The file or folder.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 impl Error {

@@ -25,6 +25,10 @@
 //! ([`scene::PulseReflection1d`], [`scene::StandingWave1d`], [`scene::Interference1d`])
 //! are described in `docs/scenes.md`.
 //!
+//! [`scene::LatticeScene`] builds scenes in 1D, 2D or 3D on a lattice from
+//! [`scene::Region`]s. With the `vtk` feature, `vtk::write_vtk` and `vtk::VtkSeries`
+//! write particle snapshots that ParaView opens.
+//!
 //! [`stability`] knows each scheme's time-step limit: the builder refuses a `dt` above it
 //! ([`Error::TimeStepAboveLimit`]), runs stop on blow-up ([`Error::Unbounded`],
 //! [`Error::NonFinite`]); see `docs/stability.md`.
@@ -68,6 +72,8 @@ pub mod source;
 pub mod split_source;
 pub mod stability;
 pub mod trim;
+#[cfg(feature = "vtk")]
+pub mod vtk;
 
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};

@@ -23,6 +23,7 @@
 //! Lattice positions and the mass are computed in `f64` and rounded once to `T`.
 
 use crate::boundary::{MirrorWalls, Sponge, SpongeLayer, Wall};
+use crate::equations::AcousticEquations;
 use crate::error::{positive, Error, Result};
 use crate::integrator::LeapFrog;
 use crate::kernel::{CubicSpline, Kernel};
@@ -458,7 +459,7 @@ where
     /// `equations` in the scene's walls and sponges; validates everything (see
     /// [`LatticeScene`]).
     #[allow(clippy::type_complexity)]
-    pub fn parts<E>(
+    pub fn parts<E: AcousticEquations<T, D>>(
         self,
         equations: E,
     ) -> Result<SceneParts<T, D, A::Equations<W::Equations<E>>, B::Domain>> {
@@ -548,7 +549,7 @@ where
     /// [`parts`](Self::parts), then [`SceneParts::into_builder`]: the scene ready for a
     /// [`SimulationBuilder`] with `source`, `h` (m) and `dt` (s).
     #[allow(clippy::type_complexity)]
-    pub fn builder<E, S>(
+    pub fn builder<E: AcousticEquations<T, D>, S>(
         self,
         equations: E,
         source: S,

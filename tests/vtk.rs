@@ -1,0 +1,225 @@
+//! VTK snapshots (feature `vtk`): written, read back with `vtkio`'s own parser, values
+//! checked; a time series from a run; errors for paths that cannot be written.
+//!
+//! `cargo test --release --features vtk --test vtk`
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+use sph_acoustics::scene::{LatticeScene, Region};
+use sph_acoustics::vtk::{write_vtk, VtkSeries};
+use sph_acoustics::*;
+use vtkio::model::{Attribute, DataSet, PolyDataPiece, VertexNumbers, Vtk};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sph_acoustics_vtk_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn piece(vtk: Vtk) -> PolyDataPiece {
+    match vtk.data {
+        DataSet::PolyData { pieces, .. } => {
+            assert_eq!(pieces.len(), 1);
+            pieces[0].load_piece_data(None).unwrap()
+        }
+        other => panic!("not polydata: {other:?}"),
+    }
+}
+
+fn point_array(piece: &PolyDataPiece, name: &str) -> Vec<f64> {
+    let attribute = piece
+        .data
+        .point
+        .iter()
+        .find(|a| a.name() == name)
+        .unwrap_or_else(|| panic!("no point data {name}"));
+    match attribute {
+        Attribute::DataArray(array) => array.data.cast_into::<f64>().unwrap(),
+        Attribute::Field { .. } => panic!("{name} is a field"),
+    }
+}
+
+/// A 2D scene with a driven strip and non-trivial fields: every value read back equals
+/// the value written (binary f64: exactly).
+#[test]
+fn a_2d_snapshot_reads_back_exactly() {
+    let linear = LinearAcoustics::new(1.2_f64, 343.0).unwrap();
+    let mut parts = LatticeScene::new(Region::cuboid([-0.1, 0.0], [0.5, 0.3]).unwrap(), 0.05, 1.2)
+        .unwrap()
+        .driven(Region::half_space([0.0, 0.0], [-1.0, 0.0]).unwrap())
+        .parts(linear)
+        .unwrap();
+    parts.set_fields(|x| {
+        (
+            1e-5 * (7.0 * x[0] + 3.0 * x[1]).sin(),
+            [x[1] - 0.1, -0.3 * x[0]],
+        )
+    });
+    let particles = parts.particles;
+    let path = scratch("2d").join("snapshot.vtk");
+    write_vtk(&path, &particles, &linear, "2D test").unwrap();
+
+    let vtk = Vtk::import(&path).unwrap();
+    assert_eq!(vtk.title, "2D test");
+    let piece = piece(vtk);
+    let n = particles.len();
+    assert_eq!(n, 12 * 6);
+    assert_eq!(piece.num_points(), n);
+    let points = piece.points.cast_into::<f64>().unwrap();
+    let pressure = point_array(&piece, "pressure");
+    let drho = point_array(&piece, "drho");
+    let velocity = point_array(&piece, "velocity");
+    let role = point_array(&piece, "role");
+    for i in 0..n {
+        let x = particles.x()[i];
+        assert_eq!(&points[3 * i..3 * i + 3], &[x[0], x[1], 0.0]);
+        assert_eq!(drho[i], particles.drho()[i]);
+        assert_eq!(pressure[i], 343.0 * 343.0 * particles.drho()[i]);
+        let u = particles.u()[i];
+        assert_eq!(&velocity[3 * i..3 * i + 3], &[u[0], u[1], 0.0]);
+        let expected = if particles.role()[i] == Role::Driven {
+            1.0
+        } else {
+            0.0
+        };
+        assert_eq!(role[i], expected);
+    }
+    assert_eq!(role.iter().filter(|r| **r == 1.0).count(), 2 * 6);
+    assert!(pressure.iter().any(|p| p.abs() > 1e-2));
+    match piece.verts {
+        Some(VertexNumbers::Legacy {
+            num_cells,
+            vertices,
+        }) => {
+            assert_eq!(num_cells as usize, n);
+            assert_eq!(vertices.len(), 2 * n);
+            assert_eq!(&vertices[..4], &[1, 0, 1, 1]);
+        }
+        other => panic!("vertices: {other:?}"),
+    }
+}
+
+/// 1D and 3D pad and keep their coordinates; f32 particles are written as f64 values
+/// equal to the f32 ones.
+#[test]
+fn one_and_three_dimensions_and_f32() {
+    let dir = scratch("dims");
+    let p1 = Particles::<f32, 1>::at_rest(vec![[0.25], [0.75]], 0.5, vec![Role::Fluid; 2]).unwrap();
+    let eq32 = LinearAcoustics::new(1.0_f32, 340.0).unwrap();
+    write_vtk(dir.join("one.vtk"), &p1, &eq32, "1D").unwrap();
+    let piece1 = piece(Vtk::import(dir.join("one.vtk")).unwrap());
+    let points = piece1.points.cast_into::<f64>().unwrap();
+    assert_eq!(points, vec![0.25, 0.0, 0.0, 0.75, 0.0, 0.0]);
+
+    let mut p3 = Particles::<f64, 3>::at_rest(
+        vec![[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]],
+        1e-3,
+        vec![Role::Fluid, Role::Driven],
+    )
+    .unwrap();
+    p3.fields_mut().u[1] = [1.0, -2.0, 3.0];
+    let eq = LinearAcoustics::new(1.0, 340.0).unwrap();
+    write_vtk(dir.join("three.vtk"), &p3, &eq, "3D").unwrap();
+    let piece3 = piece(Vtk::import(dir.join("three.vtk")).unwrap());
+    assert_eq!(
+        piece3.points.cast_into::<f64>().unwrap(),
+        vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    );
+    assert_eq!(
+        point_array(&piece3, "velocity"),
+        vec![0.0, 0.0, 0.0, 1.0, -2.0, 3.0]
+    );
+    assert_eq!(point_array(&piece3, "role"), vec![0.0, 1.0]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A series from a run of the closed pipe: the numbered files, the `.vtk.series` list
+/// with the simulated times, and the last snapshot equal to the final state.
+#[test]
+fn a_series_from_a_run() {
+    let dx = 0.02;
+    let linear = LinearAcoustics::new(1.0, 340.0)
+        .unwrap()
+        .with_linearisation(Linearisation::Strict);
+    let mut parts = LatticeScene::new(Region::cuboid([0.0], [1.0]).unwrap(), dx, 1.0)
+        .unwrap()
+        .wall(Wall::rigid([0.0], [1.0]).unwrap())
+        .wall(Wall::rigid([1.0], [-1.0]).unwrap())
+        .parts(linear)
+        .unwrap();
+    parts.set_fields(|x| ((std::f64::consts::PI * x[0]).cos() / (340.0 * 340.0), [0.0]));
+    let equations = parts.equations.clone();
+    let h = 1.3 * dx;
+    let mut sim = parts
+        .into_builder(NoSource, h, 0.5 * h / 340.0)
+        .unwrap()
+        .build()
+        .unwrap();
+    let dir = scratch("series");
+    let mut series = VtkSeries::new(&dir, "pipe").unwrap();
+    series.write(0.0, sim.particles(), &equations).unwrap();
+    let mut failure = None;
+    sim.run_with(1e-3, |view| {
+        if view.step % 10 == 0 {
+            if let Err(e) = series.write(view.t, view.particles, &equations) {
+                failure = Some(e);
+                return ControlFlow::Break(());
+            }
+        }
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert!(failure.is_none(), "{failure:?}");
+    let frames = series.len();
+    assert!(frames >= 3, "{frames}");
+    let json = std::fs::read_to_string(series.series_path()).unwrap();
+    assert!(json.contains("\"file-series-version\": \"1.0\""));
+    let times: Vec<f64> = json
+        .lines()
+        .filter_map(|l| l.split("\"time\": ").nth(1))
+        .map(|t| t.trim_end_matches([' ', '}', ',']).parse().unwrap())
+        .collect();
+    assert_eq!(times.len(), frames);
+    assert_eq!(times[0], 0.0);
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
+    for i in 0..frames {
+        let name = format!("pipe_{i:06}.vtk");
+        assert!(json.contains(&name), "{name}");
+        assert!(dir.join(&name).exists());
+    }
+    // The last snapshot is the state at its time, `sim`'s final state if the last step
+    // was a multiple of 10.
+    let last = piece(Vtk::import(dir.join(format!("pipe_{:06}.vtk", frames - 1))).unwrap());
+    let drho = point_array(&last, "drho");
+    if sim.steps() % 10 == 0 {
+        assert_eq!(drho, sim.particles().drho());
+    }
+    assert!(drho.iter().all(|d| d.is_finite()));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn unwritable_paths_and_bad_names_are_errors() {
+    let p = Particles::<f64, 1>::at_rest(vec![[0.0]], 1.0, vec![Role::Fluid]).unwrap();
+    let eq = LinearAcoustics::new(1.0, 340.0).unwrap();
+    let missing = scratch("errors").join("no/such/folder/x.vtk");
+    assert!(matches!(
+        write_vtk(&missing, &p, &eq, "x"),
+        Err(Error::Output { .. })
+    ));
+    assert!(matches!(
+        VtkSeries::new(scratch("errors"), "a/b"),
+        Err(Error::Output { .. })
+    ));
+    assert!(matches!(
+        VtkSeries::new(scratch("errors"), ""),
+        Err(Error::Output { .. })
+    ));
+    let mut series = VtkSeries::new(scratch("errors"), "ok").unwrap();
+    assert!(matches!(
+        series.write(f64::NAN, &p, &eq),
+        Err(Error::InvalidParameter { name: "t", .. })
+    ));
+    std::fs::remove_dir_all(scratch("errors")).ok();
+}
