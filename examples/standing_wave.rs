@@ -12,6 +12,10 @@
 //!
 //! `f_measured=.. f_exact=.. rel_err=.. f_scheme=.. scheme_rel_err=.. dx=.. h_ratio=.. wall_s=..`
 //!
+//! With `--vtk DIR` (build with `--features vtk`) it also writes particle snapshots
+//! every `--vtk-every` steps, `DIR/standing_wave_NNNNNN.vtk`, and
+//! `DIR/standing_wave.vtk.series`, which ParaView opens as one time series.
+//!
 //! `f_scheme` is the frequency the discrete operator predicts for this mode (lattice
 //! sum of the kernel gradient, leap-frog): the measured frequency matches it to about
 //! 1e-8, and differs from `c0 / 2L` by the lattice dispersion (+0.16% at h/dx 3.25)
@@ -21,7 +25,7 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
-use sph_acoustics::scene::StandingWave1d;
+use sph_acoustics::scene::{StandingWave1d, StandingWaveOutcome};
 use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -55,6 +59,52 @@ struct Args {
     /// Skip the CSV and PNG output.
     #[arg(long)]
     no_output: bool,
+    /// Write VTK particle snapshots for ParaView into this folder (needs the `vtk`
+    /// feature: `cargo run --release --features vtk --example standing_wave -- --vtk DIR`).
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Steps between VTK snapshots.
+    #[arg(long, default_value_t = 20)]
+    vtk_every: u64,
+}
+
+/// Runs `case`, writing a VTK snapshot every `every` steps into `dir`; returns the
+/// outcome and the number of snapshots.
+#[cfg(feature = "vtk")]
+fn run_with_vtk(
+    case: &StandingWave1d,
+    dir: &std::path::Path,
+    every: u64,
+) -> Result<(StandingWaveOutcome, usize), Box<dyn Error>> {
+    use sph_acoustics::vtk::VtkSeries;
+    let equations = sph_acoustics::LinearAcoustics::new(case.rho0, case.c0)?;
+    let mut series = VtkSeries::new(dir, "standing_wave")?;
+    let mut failure = None;
+    let outcome = case.run_observed::<f64>(|view| {
+        if failure.is_none() && view.step % every == 0 {
+            if let Err(e) = series.write(view.t, view.particles, &equations) {
+                failure = Some(e);
+            }
+        }
+    })?;
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
+    println!(
+        "wrote {} VTK snapshots; open {} in ParaView",
+        series.len(),
+        series.series_path().display()
+    );
+    Ok((outcome, series.len()))
+}
+
+#[cfg(not(feature = "vtk"))]
+fn run_with_vtk(
+    _case: &StandingWave1d,
+    _dir: &std::path::Path,
+    _every: u64,
+) -> Result<(StandingWaveOutcome, usize), Box<dyn Error>> {
+    Err("--vtk needs the `vtk` feature: cargo run --release --features vtk --example standing_wave -- --vtk DIR".into())
 }
 
 fn sweep(base: &StandingWave1d, args: &Args) -> Result<(), Box<dyn Error>> {
@@ -133,7 +183,13 @@ fn run(args: &Args) -> Result<String, Box<dyn Error>> {
         periods: args.periods,
         ..StandingWave1d::default()
     };
-    let o = case.run::<f64>()?;
+    if args.vtk_every == 0 {
+        return Err("--vtk-every must be at least 1".into());
+    }
+    let (o, snapshots) = match &args.vtk {
+        Some(dir) => run_with_vtk(&case, dir, args.vtk_every)?,
+        None => (case.run::<f64>()?, 0),
+    };
     let wall_s = start.elapsed().as_secs_f64();
     if !args.no_output {
         let dir = common::out_dir(&args.out)?;
@@ -174,7 +230,7 @@ fn run(args: &Args) -> Result<String, Box<dyn Error>> {
     if args.sweep {
         sweep(&case, args)?;
     }
-    Ok(common::summary_line(&[
+    let mut summary = vec![
         ("f_measured", format!("{:.6}", o.f_measured)),
         ("f_exact", format!("{:.6}", o.f_exact)),
         ("rel_err", common::sci(o.f_measured / o.f_exact - 1.0)),
@@ -186,8 +242,12 @@ fn run(args: &Args) -> Result<String, Box<dyn Error>> {
         ("dx", format!("{}", case.dx)),
         ("h_ratio", format!("{}", case.h_ratio)),
         ("steps", o.stats.steps.to_string()),
-        ("wall_s", format!("{:.4}", wall_s)),
-    ]))
+    ];
+    if args.vtk.is_some() {
+        summary.push(("vtk_snapshots", snapshots.to_string()));
+    }
+    summary.push(("wall_s", format!("{:.4}", wall_s)));
+    Ok(common::summary_line(&summary))
 }
 
 fn main() -> ExitCode {

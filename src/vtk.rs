@@ -6,10 +6,13 @@
 //!
 //! | name | kind | unit |
 //! |---|---|---|
-//! | `pressure` | scalar | Pa |
-//! | `drho` | scalar | kg/m^D |
-//! | `velocity` | vector (3 components) | m/s |
-//! | `role` | scalar, integer | 0 fluid, 1 driven |
+//! | `pressure` | `SCALARS` (the active scalars) | Pa |
+//! | `velocity` | `VECTORS` (3 components) | m/s |
+//! | `drho` | field array, 1 component | kg/m^D |
+//! | `role` | field array, integer | 0 fluid, 1 driven |
+//!
+//! (`drho` and `role` are field arrays because VTK's legacy reader reads only the first
+//! `SCALARS` of a file by default; checked with VTK 9.1's `vtkPolyDataReader`.)
 //!
 //! Coordinates and vectors of a 1D or 2D scene are padded with zeros to three
 //! components; values are written as `f64` whatever `T`. [`VtkSeries`] writes numbered
@@ -36,7 +39,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, DataSet, PolyDataPiece, Version, VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, DataSet, FieldArray, PolyDataPiece, Version, VertexNumbers,
+    Vtk,
 };
 
 use crate::equations::AcousticEquations;
@@ -109,11 +113,16 @@ pub fn snapshot<T: Real, const D: usize, E: AcousticEquations<T, D>>(
             polys: None,
             strips: None,
             data: Attributes {
+                // VTK's legacy reader keeps only the first SCALARS of a file unless told
+                // otherwise: `pressure` is the scalars, the others are field arrays,
+                // which it always reads.
                 point: vec![
                     Attribute::scalars("pressure", 1).with_data(pressure),
-                    Attribute::scalars("drho", 1).with_data(drho),
                     Attribute::vectors("velocity").with_data(velocity),
-                    Attribute::scalars("role", 1).with_data(role),
+                    Attribute::field("FieldData").with_field_data([
+                        FieldArray::new("drho", 1).with_data(drho),
+                        FieldArray::new("role", 1).with_data(role),
+                    ]),
                 ],
                 cell: Vec::new(),
             },

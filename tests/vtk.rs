@@ -27,17 +27,23 @@ fn piece(vtk: Vtk) -> PolyDataPiece {
     }
 }
 
+/// A point data array by name: a scalars/vectors attribute or an array of a field.
 fn point_array(piece: &PolyDataPiece, name: &str) -> Vec<f64> {
-    let attribute = piece
-        .data
-        .point
-        .iter()
-        .find(|a| a.name() == name)
-        .unwrap_or_else(|| panic!("no point data {name}"));
-    match attribute {
-        Attribute::DataArray(array) => array.data.cast_into::<f64>().unwrap(),
-        Attribute::Field { .. } => panic!("{name} is a field"),
+    for attribute in &piece.data.point {
+        match attribute {
+            Attribute::DataArray(array) if array.name == name => {
+                return array.data.cast_into::<f64>().unwrap()
+            }
+            Attribute::Field { data_array, .. } => {
+                if let Some(array) = data_array.iter().find(|a| a.name == name) {
+                    assert_eq!(array.elem, 1);
+                    return array.data.cast_into::<f64>().unwrap();
+                }
+            }
+            _ => {}
+        }
     }
+    panic!("no point data {name}")
 }
 
 /// A 2D scene with a driven strip and non-trivial fields: every value read back equals

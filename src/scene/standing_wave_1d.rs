@@ -9,7 +9,7 @@ use crate::equations::{LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
 use crate::scalar::Real;
-use crate::simulation::RunStats;
+use crate::simulation::{RunStats, StepView};
 use crate::source::NoSource;
 
 /// A pipe of length `length` closed by rigid walls at `x = 0` and `x = length`, started
@@ -96,6 +96,15 @@ pub struct StandingWaveOutcome {
 impl StandingWave1d {
     /// Runs the case in scalar `T`.
     pub fn run<T: Real>(&self) -> Result<StandingWaveOutcome> {
+        self.run_observed::<T>(|_| {})
+    }
+
+    /// Runs the case in scalar `T`, calling `observe` with the initial state (step 0)
+    /// and after every step (for snapshots; the pressure is `c0^2 drho`).
+    pub fn run_observed<T: Real>(
+        &self,
+        mut observe: impl FnMut(&StepView<'_, T, 1>),
+    ) -> Result<StandingWaveOutcome> {
         positive("length", self.length)?;
         positive("dx", self.dx)?;
         positive("h_ratio", self.h_ratio)?;
@@ -144,10 +153,16 @@ impl StandingWave1d {
                 .sum::<f64>()
         };
         let a0 = modal(sim.particles().drho());
+        observe(&StepView {
+            step: 0,
+            t: sim.t(),
+            particles: sim.particles(),
+        });
         let (mut t, mut mode) = (vec![0.0], vec![1.0]);
         let stats = sim.run_with(T::of(self.periods / f_exact), |view| {
             t.push(view.t.as_f64());
             mode.push(modal(view.particles.drho()) / a0);
+            observe(view);
             ControlFlow::Continue(())
         })?;
         let zeros: Vec<f64> = (1..mode.len())
