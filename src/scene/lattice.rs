@@ -1,26 +1,6 @@
 //! A general scene builder: particles on a cell-centred lattice, roles, walls, sponges
 //! and periodic boxes assigned by region, validated, handed to a [`SimulationBuilder`].
-//!
-//! [`LatticeScene`] fills a bounded [`Region`] with particles at the centres of the cubic
-//! cells of spacing `dx` (`x = origin + (m + 1/2) dx`, `m` an integer vector), each of
-//! mass `rho0 dx^D`, and then
-//!
-//! - marks the particles inside [`driven`](LatticeScene::driven) regions as
-//!   [`Role::Driven`] (their fields come from the simulation's source),
-//! - leaves out those inside [`exclude`](LatticeScene::exclude) regions and those behind
-//!   a [`wall`](LatticeScene::wall) (a wall bounds the fluid; rigid or soft, through
-//!   [`MirrorWalls`]),
-//! - damps in absorbing [`sponge`](LatticeScene::sponge) layers (through [`Sponge`]),
-//! - or makes the filled box [`periodic`](LatticeScene::periodic) (a [`PeriodicBox`]
-//!   domain).
-//!
-//! The scene carries only what it was asked for, in its type: walls and sponges are
-//! type parameters (`NoWalls`/[`Walls`], `NoSponge`/[`SpongeLayers`], [`Open`]/[`PeriodicBox`]),
-//! so [`parts`](LatticeScene::parts) hands back exactly `E` for a scene without walls
-//! or sponges, `MirrorWalls<E, T, D>` with walls, `Sponge<MirrorWalls<E, T, D>, T, D>`
-//! with both: a scene with no walls pays nothing for them.
-//!
-//! Lattice positions and the mass are computed in `f64` and rounded once to `T`.
+//! See [`LatticeScene`].
 
 use crate::boundary::{MirrorWalls, Sponge, SpongeLayer, Wall};
 use crate::equations::AcousticEquations;
@@ -138,8 +118,29 @@ impl<T: Real, const D: usize> LayerSet<T, D> for SpongeLayers<T, D> {
 }
 
 /// A scene on a cell-centred lattice of spacing `dx` (m): the particles of a filled
-/// region, with roles, walls `W`, sponge layers `A` and domain `B` (see the
-/// [module docs](self)).
+/// region, with roles, walls `W`, sponge layers `A` and domain `B`.
+///
+/// It fills a bounded [`Region`] with particles at the centres of the cubic
+/// cells of spacing `dx` (`x = origin + (m + 1/2) dx`, `m` an integer vector), each of
+/// mass `rho0 dx^D`, and then
+///
+/// - marks the particles inside [`driven`](LatticeScene::driven) regions as
+///   [`Role::Driven`] (their fields come from the simulation's source),
+/// - leaves out those inside [`exclude`](LatticeScene::exclude) regions and those behind
+///   a [`wall`](LatticeScene::wall) (a wall bounds the fluid; rigid or soft, through
+///   [`MirrorWalls`]),
+/// - damps in absorbing [`sponge`](LatticeScene::sponge) layers (through [`Sponge`]),
+/// - or makes the filled box [`periodic`](LatticeScene::periodic) (a [`PeriodicBox`]
+///   domain).
+///
+/// The scene carries only what it was asked for, in its type: walls and sponges are
+/// type parameters ([`NoWalls`]/[`Walls`], [`NoSponge`]/[`SpongeLayers`],
+/// [`Open`]/[`Periodic`]),
+/// so [`parts`](LatticeScene::parts) hands back exactly `E` for a scene without walls
+/// or sponges, `MirrorWalls<E, T, D>` with walls, `Sponge<MirrorWalls<E, T, D>, T, D>`
+/// with both: a scene with no walls pays nothing for them.
+///
+/// Lattice positions and the mass are computed in `f64` and rounded once to `T`.
 ///
 /// Validation (errors, never panics): `dx` and `rho0` finite and > 0; the fill region
 /// bounded; a box fill whose faces lie on lattice cell faces (a whole number of `dx`
