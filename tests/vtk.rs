@@ -104,6 +104,7 @@ fn a_2d_snapshot_reads_back_exactly() {
         }
         other => panic!("vertices: {other:?}"),
     }
+    std::fs::remove_dir_all(path.parent().unwrap()).ok();
 }
 
 /// 1D and 3D pad and keep their coordinates; f32 particles are written as f64 values
@@ -157,8 +158,9 @@ fn a_series_from_a_run() {
     parts.set_fields(|x| ((std::f64::consts::PI * x[0]).cos() / (340.0 * 340.0), [0.0]));
     let equations = parts.equations.clone();
     let h = 1.3 * dx;
+    let dt = 0.5 * h / 340.0;
     let mut sim = parts
-        .into_builder(NoSource, h, 0.5 * h / 340.0)
+        .into_builder(NoSource, h, dt)
         .unwrap()
         .build()
         .unwrap();
@@ -166,7 +168,7 @@ fn a_series_from_a_run() {
     let mut series = VtkSeries::new(&dir, "pipe").unwrap();
     series.write(0.0, sim.particles(), &equations).unwrap();
     let mut failure = None;
-    sim.run_with(1e-3, |view| {
+    sim.run_with(30.0 * dt, |view| {
         if view.step % 10 == 0 {
             if let Err(e) = series.write(view.t, view.particles, &equations) {
                 failure = Some(e);
@@ -178,7 +180,6 @@ fn a_series_from_a_run() {
     .unwrap();
     assert!(failure.is_none(), "{failure:?}");
     let frames = series.len();
-    assert!(frames >= 3, "{frames}");
     let json = std::fs::read_to_string(series.series_path()).unwrap();
     assert!(json.contains("\"file-series-version\": \"1.0\""));
     let times: Vec<f64> = json
@@ -194,14 +195,12 @@ fn a_series_from_a_run() {
         assert!(json.contains(&name), "{name}");
         assert!(dir.join(&name).exists());
     }
-    // The last snapshot is the state at its time, `sim`'s final state if the last step
-    // was a multiple of 10.
-    let last = piece(Vtk::import(dir.join(format!("pipe_{:06}.vtk", frames - 1))).unwrap());
-    let drho = point_array(&last, "drho");
-    if sim.steps() % 10 == 0 {
-        assert_eq!(drho, sim.particles().drho());
-    }
-    assert!(drho.iter().all(|d| d.is_finite()));
+    // Frames at steps 0, 10, 20, 30: the last is the final state.
+    assert_eq!((sim.steps(), frames), (30, 4));
+    let last = piece(Vtk::import(dir.join("pipe_000003.vtk")).unwrap());
+    assert_eq!(point_array(&last, "drho"), sim.particles().drho());
+    let first = piece(Vtk::import(dir.join("pipe_000000.vtk")).unwrap());
+    assert_ne!(point_array(&first, "drho"), sim.particles().drho());
     std::fs::remove_dir_all(&dir).ok();
 }
 
