@@ -529,3 +529,59 @@ fn a_3d_scene_with_a_driven_ball_and_sponges_runs() {
         .fold(0.0, f64::max);
     assert!(p_max > 0.1 && p_max.is_finite(), "{p_max}");
 }
+
+/// In a 2D duct, rigid side walls midway between lattice rows complete the kernel
+/// support exactly: a plane wave from the driven end stays plane to round-off. Without
+/// them the duct's edges are particle-deficient free boundaries that scatter the wave
+/// across the duct (measured here: spread 1.7e-14 Pa with walls; 1.45 Pa without, the
+/// largest pressure 1.82 Pa for a 1 Pa wave), which is why a scene's open sides need
+/// walls, sponges or periodic axes.
+#[test]
+fn side_walls_keep_a_2d_duct_wave_plane_open_edges_do_not() {
+    fn spread(with_walls: bool) -> (f64, f64) {
+        let dx = 0.02;
+        let rows = 15;
+        let scene = LatticeScene::new(Region::cuboid([-0.06, 0.0], [1.0, 0.3]).unwrap(), dx, 1.0)
+            .unwrap()
+            .driven(Region::half_space([0.0, 0.0], [-1.0, 0.0]).unwrap());
+        let h = 1.3 * dx;
+        let source =
+            PlaneWave::new(1.0, 2000.0 * std::f64::consts::PI, 340.0, 1.0, [1.0, 0.0]).unwrap();
+        let dt = 0.5 * h / 340.0;
+        let pressures: Vec<f64> = if with_walls {
+            let parts = scene
+                .wall(Wall::rigid([0.0, 0.0], [0.0, 1.0]).unwrap())
+                .wall(Wall::rigid([0.0, 0.3], [0.0, -1.0]).unwrap())
+                .parts(strict(1.0))
+                .unwrap();
+            let mut sim = parts.into_builder(source, h, dt).unwrap().build().unwrap();
+            sim.run(2e-3).unwrap();
+            (0..sim.particles().len())
+                .map(|i| sim.pressure(i))
+                .collect()
+        } else {
+            let parts = scene.parts(strict(1.0)).unwrap();
+            let mut sim = parts.into_builder(source, h, dt).unwrap().build().unwrap();
+            sim.run(2e-3).unwrap();
+            (0..sim.particles().len())
+                .map(|i| sim.pressure(i))
+                .collect()
+        };
+        let amplitude = pressures.iter().fold(0.0_f64, |m, p| m.max(p.abs()));
+        let worst = pressures
+            .chunks(rows)
+            .map(|column| {
+                let (lo, hi) = column
+                    .iter()
+                    .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(*p), b.max(*p)));
+                hi - lo
+            })
+            .fold(0.0, f64::max);
+        (worst, amplitude)
+    }
+    let (walled, amplitude) = spread(true);
+    assert!(amplitude > 0.9, "{amplitude}");
+    assert!(walled < 1e-12 * amplitude, "{walled:e}");
+    let (open, amplitude) = spread(false);
+    assert!(open > 0.05 * amplitude, "{open:e} of {amplitude}");
+}

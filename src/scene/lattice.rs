@@ -154,27 +154,40 @@ impl<T: Real, const D: usize> LayerSet<T, D> for SpongeLayers<T, D> {
 /// (corners need images of images, which [`MirrorWalls`] does not add) and
 /// `sigma_max dt <= 1` for every sponge layer.
 ///
-/// # Example: a closed 2D duct with a driven end
+/// # Example: a 2D duct, driven at one end, absorbing at the other
+///
+/// Rigid side walls midway between the lattice rows complete the kernel support
+/// exactly, so a plane wave stays plane (open edges, by contrast, are particle-deficient
+/// free boundaries that scatter the wave: bound a 2D or 3D scene with walls, sponges or
+/// periodic axes).
 ///
 /// ```
 /// use sph_acoustics::scene::{LatticeScene, Region};
 /// use sph_acoustics::*;
 ///
-/// let dx = 0.05_f64;
-/// // Fluid in [0, 2] x [0, 0.5], driven particles in [-0.25, 0) along x.
-/// let scene = LatticeScene::new(Region::cuboid([-0.25, 0.0], [2.0, 0.5])?, dx, 1.0)?
+/// let dx = 0.02_f64;
+/// // Fluid in [0, 1] x [0, 0.3], driven particles in [-0.06, 0) along x.
+/// let scene = LatticeScene::new(Region::cuboid([-0.06, 0.0], [1.0, 0.3])?, dx, 1.0)?
 ///     .driven(Region::half_space([0.0, 0.0], [-1.0, 0.0])?)
-///     .wall(Wall::rigid([2.0, 0.0], [-1.0, 0.0])?);
+///     .wall(Wall::rigid([0.0, 0.0], [0.0, 1.0])?)
+///     .wall(Wall::rigid([0.0, 0.3], [0.0, -1.0])?)
+///     .sponge(SpongeLayer::with_round_trip([0.7, 0.0], [1.0, 0.0], 0.3, 340.0, 1e-3)?);
 /// let linear = LinearAcoustics::new(1.0, 340.0)?.with_linearisation(Linearisation::Strict);
 /// let parts = scene.parts(linear)?;
-/// assert_eq!(parts.particles.len(), 45 * 10);
-/// assert_eq!(parts.particles.fluid_count(), 40 * 10);
-/// // The equations type says what the scene holds: walls, no sponge.
-/// let _: &MirrorWalls<LinearAcoustics<f64>, f64, 2> = &parts.equations;
+/// assert_eq!(parts.particles.len(), 53 * 15);
+/// assert_eq!(parts.particles.fluid_count(), 50 * 15);
+/// // The equations type says what the scene holds: walls and a sponge.
+/// let _: &Sponge<MirrorWalls<LinearAcoustics<f64>, f64, 2>, f64, 2> = &parts.equations;
 /// let h = 1.3 * dx;
-/// let source = PlaneWave::new(1.0, 2000.0, 340.0, 1.0, [1.0, 0.0])?;
-/// let mut sim = parts.into_builder(source, h, 0.3 * h / 340.0)?.build()?;
-/// sim.run(1e-4)?;
+/// let source = PlaneWave::new(1.0, 2000.0 * std::f64::consts::PI, 340.0, 1.0, [1.0, 0.0])?;
+/// let mut sim = parts.into_builder(source, h, 0.5 * h / 340.0)?.build()?;
+/// sim.run(1e-3)?;
+/// // Still a plane wave: every column of 15 particles at one pressure.
+/// for i in (0..sim.particles().len()).step_by(15) {
+///     for j in i..i + 15 {
+///         assert!((sim.pressure(j) - sim.pressure(i)).abs() < 1e-9);
+///     }
+/// }
 /// # Ok::<(), sph_acoustics::Error>(())
 /// ```
 #[derive(Debug, Clone)]
