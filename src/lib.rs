@@ -92,7 +92,7 @@ pub use particles::{FieldsMut, Particles, Role};
 pub use probe::Probes;
 pub use pulse::GaussianPulse;
 pub use scalar::Real;
-pub use scene::{Pipe1d, PipeSimulation};
+pub use scene::{LatticeScene, Pipe1d, PipeSimulation, Region, SceneParts};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use split_source::SplitSource;
