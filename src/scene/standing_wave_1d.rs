@@ -2,13 +2,14 @@
 
 use core::ops::ControlFlow;
 
-use crate::boundary::{MirrorWalls, Wall};
+use super::lattice::LatticeScene;
+use super::region::Region;
+use crate::boundary::Wall;
 use crate::equations::{LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::particles::{Particles, Role};
 use crate::scalar::Real;
-use crate::simulation::{RunStats, SimulationBuilder};
+use crate::simulation::{RunStats, StepView};
 use crate::source::NoSource;
 
 /// A pipe of length `length` closed by rigid walls at `x = 0` and `x = length`, started
@@ -95,6 +96,15 @@ pub struct StandingWaveOutcome {
 impl StandingWave1d {
     /// Runs the case in scalar `T`.
     pub fn run<T: Real>(&self) -> Result<StandingWaveOutcome> {
+        self.run_observed::<T>(|_| {})
+    }
+
+    /// Runs the case in scalar `T`, calling `observe` with the initial state (step 0)
+    /// and after every step (for snapshots; the pressure is `c0^2 drho`).
+    pub fn run_observed<T: Real>(
+        &self,
+        mut observe: impl FnMut(&StepView<'_, T, 1>),
+    ) -> Result<StandingWaveOutcome> {
         positive("length", self.length)?;
         positive("dx", self.dx)?;
         positive("h_ratio", self.h_ratio)?;
@@ -115,34 +125,27 @@ impl StandingWave1d {
             });
         }
         let k = core::f64::consts::PI / length;
-        let x: Vec<[T; 1]> = (0..n)
-            .map(|i| [T::of((i as f64 + 0.5) * self.dx)])
-            .collect();
-        let mut particles =
-            Particles::at_rest(x, T::of(self.rho0 * self.dx), vec![Role::Fluid; n])?;
-        let fields = particles.fields_mut();
+        let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
+            .with_linearisation(Linearisation::Strict);
+        // Particles at x = (i + 1/2) dx, walls midway between the end particles and
+        // their images.
+        let mut parts = LatticeScene::new(
+            Region::cuboid([T::zero()], [T::of(length)])?,
+            T::of(self.dx),
+            T::of(self.rho0),
+        )?
+        .wall(Wall::rigid([T::zero()], [T::one()])?)
+        .wall(Wall::rigid([T::of(length)], [-T::one()])?)
+        .parts(linear)?;
         let weights: Vec<f64> = (0..n)
             .map(|i| (k * (i as f64 + 0.5) * self.dx).cos())
             .collect();
-        for (drho, w) in fields.drho.iter_mut().zip(&weights) {
+        for (drho, w) in parts.particles.fields_mut().drho.iter_mut().zip(&weights) {
             *drho = T::of(self.amplitude * w / (self.c0 * self.c0));
         }
-        let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
-            .with_linearisation(Linearisation::Strict);
-        let walls = vec![
-            Wall::rigid([T::zero()], [T::one()])?,
-            Wall::rigid([T::of(length)], [-T::one()])?,
-        ];
         let dt = self.courant * h / self.c0;
         let f_exact = self.c0 / (2.0 * length);
-        let mut sim = SimulationBuilder::new(
-            particles,
-            MirrorWalls::new(linear, walls),
-            NoSource,
-            T::of(h),
-            T::of(dt),
-        )
-        .build()?;
+        let mut sim = parts.into_builder(NoSource, T::of(h), T::of(dt))?.build()?;
         let modal = |drho: &[T]| -> f64 {
             drho.iter()
                 .zip(&weights)
@@ -150,10 +153,16 @@ impl StandingWave1d {
                 .sum::<f64>()
         };
         let a0 = modal(sim.particles().drho());
+        observe(&StepView {
+            step: 0,
+            t: sim.t(),
+            particles: sim.particles(),
+        });
         let (mut t, mut mode) = (vec![0.0], vec![1.0]);
         let stats = sim.run_with(T::of(self.periods / f_exact), |view| {
             t.push(view.t.as_f64());
             mode.push(modal(view.particles.drho()) / a0);
+            observe(view);
             ControlFlow::Continue(())
         })?;
         let zeros: Vec<f64> = (1..mode.len())
