@@ -26,6 +26,7 @@ pub use sponge_tone_1d::SpongeTone1d;
 mod point_source;
 
 pub use point_source::{PointSource, PointSourceOutcome};
+
 mod lattice;
 mod region;
 
