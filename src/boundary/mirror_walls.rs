@@ -1,7 +1,7 @@
 //! Plane walls by mirror images, as a wrapper around pairwise equations.
 
 use super::wall::Wall;
-use crate::equations::{AcousticEquations, PairState, PairwiseEquations};
+use crate::equations::{AcousticEquations, PairContext, PairState, PairwiseEquations};
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;
 use crate::particles::{Particles, Role};
@@ -178,6 +178,66 @@ where
                     out[i][k] = out[i][k] + term[k];
                 }
             })
+    }
+
+    /// The inner equations' pair-list rates (each pair once, stored gradients) plus the
+    /// image terms. Images are placed in open space, so, as for the full-row rates, a
+    /// periodic domain is refused (`supports_periodic` stays `false`).
+    fn density_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [T],
+    ) -> u64 {
+        let direct = self
+            .inner
+            .density_rate_pairs(context, particles, scratch, out);
+        if self.walls.is_empty() {
+            return direct;
+        }
+        let inner = &self.inner;
+        direct
+            + self.for_each_image(
+                context.kernel,
+                context.h,
+                particles,
+                context.neighbors,
+                |i, a, b, grad| {
+                    out[i] = out[i] + inner.density_pair(a, b, grad);
+                },
+            )
+    }
+
+    /// The velocity rate from the pair list plus the image terms; see
+    /// [`density_rate_pairs`](Self::density_rate_pairs).
+    fn velocity_rate_pairs<K: Kernel<T, D>>(
+        &self,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        scratch: &mut Vec<T>,
+        out: &mut [[T; D]],
+    ) -> u64 {
+        let direct = self
+            .inner
+            .velocity_rate_pairs(context, particles, scratch, out);
+        if self.walls.is_empty() {
+            return direct;
+        }
+        let inner = &self.inner;
+        direct
+            + self.for_each_image(
+                context.kernel,
+                context.h,
+                particles,
+                context.neighbors,
+                |i, a, b, grad| {
+                    let term = inner.velocity_pair(a, b, grad);
+                    for k in 0..D {
+                        out[i][k] = out[i][k] + term[k];
+                    }
+                },
+            )
     }
 }
 

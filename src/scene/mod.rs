@@ -21,3 +21,10 @@ pub use interference_1d::{Interference1d, InterferenceOutcome};
 mod sponge_tone_1d;
 
 pub use sponge_tone_1d::SpongeTone1d;
+
+mod wall_reflection_2d;
+
+pub use wall_reflection_2d::{
+    CentroidSample, FieldSnapshot, WallReflection2d, WallReflectionOutcome,
+    WALL_REFLECTION_MAX_PARTICLES,
+};

@@ -1,0 +1,595 @@
+//! A directional wave packet reflecting from a flat rigid wall in 2D at an oblique angle.
+
+use core::ops::ControlFlow;
+
+use crate::boundary::{MirrorWalls, Wall};
+use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
+use crate::error::{finite, positive, Error, Result};
+use crate::kernel::CubicSpline;
+use crate::neighbor::CellList;
+use crate::particles::{Particles, Role};
+use crate::scalar::Real;
+use crate::simulation::{RunStats, SimulationBuilder};
+use crate::source::NoSource;
+use crate::stability::lattice_symbol;
+
+/// Largest number of particles (both runs together) the scene builds before it refuses:
+/// grazing angles need long domains (their length grows like `1 / cos(theta)`).
+pub const WALL_REFLECTION_MAX_PARTICLES: usize = 3_000_000;
+
+/// A Gaussian wave packet with a carrier, aimed at a flat rigid wall at the angle
+/// `angle_deg` from the wall's normal; strictly linear acoustics (fixed particles,
+/// [`Linearisation::Strict`]), cubic spline, [`CellList`] search, leap-frog.
+///
+/// The wall is the line `y = 0` with the fluid above it, a rigid [`Wall`] applied by
+/// [`MirrorWalls`], midway between the first particle row (`y = dx/2`) and its image.
+/// The packet is
+///
+/// $$ p_0(\mathbf x) = p_A \exp\left(-\frac{|\mathbf x - \mathbf x_0|^2}{2\sigma^2}\right)\cos\big(k\,\mathbf n\cdot(\mathbf x - \mathbf x_0)\big), \qquad
+///    \delta\rho = p_0 / c_0^2, \qquad \mathbf u = \frac{p_0}{\rho_0 c_0}\mathbf n, $$
+///
+/// `k = 2 pi / wavelength`, `n = (sin theta, -cos theta)`: a packet of plane waves
+/// travelling along `n` (directional for `k sigma >> 1`: the default `k sigma = 2 pi`
+/// gives an angular spread of 6.4 degrees in the energy spectrum).
+///
+/// Layout (lengths in `sigma`): the packet is "clear" of the wall while its centre is
+/// farther than 3 from it (its pressure energy beyond the wall is then below 1e-5 of
+/// the total); it starts 3 of path before it would reach that clearance, meets the wall
+/// after a path `L = 3 / cos(theta) + 3`, and the run ends after `2 L` of path at the
+/// lattice group speed, when the reflected packet has travelled 3 beyond the clearance.
+/// The domain leaves 6 sigma between the packet's path and its open edges (free SPH
+/// edges, which reflect a little); only the weak diffracted wings of the packet and a
+/// weak wave its initial condition sends backwards (the part of its direction spectrum
+/// far from `n`) reach them, and neither measurement below sees them.
+///
+/// What is measured, from the wall run and a free run (the wall removed, the fluid
+/// continued below `y = 0` as far as above) with the same steps:
+/// - the centroid of the pressure energy `sum p_i^2 x_i / sum p_i^2` within `3 sigma`
+///   of the packet (a window that follows it, so that what trails far behind is left
+///   out), fitted by a straight line in time while it is clear of the wall on its way
+///   in, gives the incident direction (`angle_incident_deg`, from the normal);
+/// - the reflected wave is the difference of the two runs above the wall,
+///   `R = p_wall - p_free`; the windowed centroid of `R^2`, fitted while it is clear of
+///   the wall on its way out, gives the reflected direction (`angle_measured_deg`) and
+///   the group speed. The specular law gives `angle_exact_deg = angle_deg`; the
+///   lattice's group velocity at the carrier (`angle_lattice_deg`, from
+///   [`lattice_symbol`] and the leap-frog's `sin(omega dt / 2)`) is slightly off the
+///   carrier's direction;
+/// - by the method of images `R` is the free field mirrored across the wall,
+///   `M(x, y) = p_free(x, -y)`, times the reflection coefficient:
+///   `r_measured = sum R M / sum M^2` over the particles above the wall at the end.
+///   The bulk dispersion and the diffraction of the packet, which lower its peak along
+///   the way (`travel_decay`), cancel from this ratio, and only the wall is measured;
+/// - `r_free`: the same projection for the free run's own field above `y = 0`, what
+///   reflects with the wall removed (ideally 0).
+///
+/// `tests/wall_reflection_2d.rs` runs it at 12 particles per wavelength; the example
+/// `wall_reflection_2d` writes the fields and the path.
+///
+/// ```
+/// use sph_acoustics::scene::WallReflection2d;
+///
+/// let case = WallReflection2d { angle_deg: 30.0, ..WallReflection2d::default() };
+/// assert!(case.validate().is_ok());
+/// assert!(WallReflection2d { angle_deg: 90.0, ..case }.validate().is_err());
+/// // At 20 particles per wavelength the packet's group velocity is 14% slow and 0.014
+/// // degrees off its carrier's direction.
+/// let v = case.lattice_group_velocity(case.direction());
+/// let speed = v[0].hypot(v[1]) / case.c0;
+/// let angle = v[0].atan2(-v[1]).to_degrees();
+/// assert!((speed - 0.858).abs() < 1e-3 && (angle - 30.014).abs() < 1e-3);
+/// // let outcome = case.run::<f64>()?; // about 10 s: see the example
+/// # Ok::<(), sph_acoustics::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallReflection2d {
+    /// Particle spacing (m).
+    pub dx: f64,
+    /// Angle of incidence from the wall's normal (degrees, strictly between 0 and 90).
+    pub angle_deg: f64,
+    /// Carrier wavelength (m).
+    pub wavelength: f64,
+    /// Standard deviation of the Gaussian envelope (m), at least one wavelength.
+    pub sigma: f64,
+    /// `h / dx`.
+    pub h_ratio: f64,
+    /// Courant number `c0 dt / h`.
+    pub courant: f64,
+    /// Peak pressure (Pa).
+    pub amplitude: f64,
+    /// Sound speed (m/s).
+    pub c0: f64,
+    /// Quiescent density (kg/m^2).
+    pub rho0: f64,
+}
+
+impl Default for WallReflection2d {
+    /// dx 1/20 m (20 particles per wavelength), 30 degrees, wavelength 1 m, sigma 1 m,
+    /// h/dx 2, C 1, 1 Pa, c0 340 m/s, rho0 1.2.
+    fn default() -> Self {
+        Self {
+            dx: 0.05,
+            angle_deg: 30.0,
+            wavelength: 1.0,
+            sigma: 1.0,
+            h_ratio: 2.0,
+            courant: 1.0,
+            amplitude: 1.0,
+            c0: 340.0,
+            rho0: 1.2,
+        }
+    }
+}
+
+/// One sample of the pressure-energy centroid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CentroidSample {
+    /// Time (s).
+    pub t: f64,
+    /// Centroid (m).
+    pub x: [f64; 2],
+    /// `sum p_i^2` over the particles (Pa^2).
+    pub energy: f64,
+}
+
+/// The pressure at every particle of the wall run at one time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldSnapshot {
+    /// Time (s).
+    pub t: f64,
+    /// Pressure per particle (Pa), in the order of [`WallReflectionOutcome::x`].
+    pub p: Vec<f64>,
+}
+
+/// What a [`WallReflection2d`] run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallReflectionOutcome {
+    /// Direction of the reflected packet (degrees from the normal), fitted to the
+    /// centroid of the reflected wave `R = p_wall - p_free`.
+    pub angle_measured_deg: f64,
+    /// Direction of the incident packet (degrees from the normal), fitted to the
+    /// centroid of the free run.
+    pub angle_incident_deg: f64,
+    /// The specular angle: the angle of incidence.
+    pub angle_exact_deg: f64,
+    /// Direction of the lattice group velocity at the carrier (degrees from the normal).
+    pub angle_lattice_deg: f64,
+    /// Reflection coefficient of the wall: `sum R M / sum M^2` at the end.
+    pub r_measured: f64,
+    /// The exact pressure reflection coefficient of a rigid wall, +1.
+    pub r_exact: f64,
+    /// The same projection for the free run's own field above `y = 0` (what reflects
+    /// with the wall removed): ideally 0.
+    pub r_free: f64,
+    /// Square root of the free run's pressure energy above `y = 0` at the end over its
+    /// initial energy: the slow, dispersed part of the packet that has not yet reached
+    /// the wall's line (it cuts the reflected wave short near the wall).
+    pub trailing_free: f64,
+    /// Largest `|p|` of the free run at the end over the initial amplitude: how much
+    /// the packet's peak falls along its path (diffraction and dispersion).
+    pub travel_decay: f64,
+    /// Measured speed of the reflected centroid over `c0`.
+    pub group_speed_ratio: f64,
+    /// The lattice group speed at the carrier over `c0`.
+    pub group_speed_lattice: f64,
+    /// Time the packet's centre meets the wall at the lattice group speed (s).
+    pub t_hit: f64,
+    /// End of the run (s): `2 t_hit`.
+    pub t_end: f64,
+    /// Centroid of the incident packet in the wall run, after every step while it is
+    /// clear of the wall (the samples of the fit).
+    pub incident: Vec<CentroidSample>,
+    /// Centroid of the reflected wave `R`, while it is clear of the wall (the samples of
+    /// the fit).
+    pub reflected: Vec<CentroidSample>,
+    /// Positions of the wall run's particles (m).
+    pub x: Vec<[f64; 2]>,
+    /// Spacing (m), for plotting.
+    pub dx: f64,
+    /// Pressure snapshots of the wall run: at the start, at `t_hit` and at the end.
+    pub snapshots: Vec<FieldSnapshot>,
+    /// Pressure of the free run at the end, `(x, y, p)` (m, m, Pa).
+    pub free_end: Vec<(f64, f64, f64)>,
+    /// Particles in both runs together.
+    pub particles: usize,
+    /// Statistics of the wall run.
+    pub stats: RunStats,
+}
+
+/// Particles on the lattice `((i + 1/2) dx, (j + 1/2) dx)`, `i` in `0..nx`, `j` in
+/// `rows`, row by row.
+fn lattice<T: Real>(nx: usize, rows: core::ops::Range<i64>, dx: f64) -> Vec<[T; 2]> {
+    let mut x = Vec::with_capacity(nx * (rows.end - rows.start).max(0) as usize);
+    for j in rows {
+        for i in 0..nx {
+            x.push([T::of((i as f64 + 0.5) * dx), T::of((j as f64 + 0.5) * dx)]);
+        }
+    }
+    x
+}
+
+/// Least-squares slopes of `x(t)` and `y(t)`.
+fn fit_velocity(samples: &[CentroidSample]) -> [f64; 2] {
+    let n = samples.len() as f64;
+    let mean_t = samples.iter().map(|s| s.t).sum::<f64>() / n;
+    let mut v = [0.0; 2];
+    let var_t: f64 = samples.iter().map(|s| (s.t - mean_t).powi(2)).sum();
+    for (a, value) in v.iter_mut().enumerate() {
+        let mean = samples.iter().map(|s| s.x[a]).sum::<f64>() / n;
+        let cov: f64 = samples
+            .iter()
+            .map(|s| (s.t - mean_t) * (s.x[a] - mean))
+            .sum();
+        *value = cov / var_t;
+    }
+    v
+}
+
+impl WallReflection2d {
+    fn theta(&self) -> f64 {
+        self.angle_deg.to_radians()
+    }
+
+    /// Path (m) from the start to the wall: `L = 3 sigma / cos(theta) + 3 sigma`.
+    pub fn path_to_wall(&self) -> f64 {
+        3.0 * self.sigma / self.theta().cos() + 3.0 * self.sigma
+    }
+
+    /// Distance (m) from the wall within which the packet is not "clear": 3 sigma.
+    pub fn clearance(&self) -> f64 {
+        3.0 * self.sigma
+    }
+
+    /// Margin (m) between the packet's path and the domain's open edges: 6 sigma.
+    pub fn margin(&self) -> f64 {
+        6.0 * self.sigma
+    }
+
+    /// Lattice columns and rows above the wall.
+    fn cells(&self) -> (usize, usize) {
+        let (path, margin) = (self.path_to_wall(), self.margin());
+        let theta = self.theta();
+        let lx = 2.0 * margin + 2.0 * path * theta.sin();
+        let ly = path * theta.cos() + margin;
+        (
+            (lx / self.dx).ceil() as usize,
+            (ly / self.dx).ceil() as usize,
+        )
+    }
+
+    /// Start of the packet's centre (m).
+    pub fn start(&self) -> [f64; 2] {
+        [self.margin(), self.path_to_wall() * self.theta().cos()]
+    }
+
+    /// Unit direction of travel of the incident packet.
+    pub fn direction(&self) -> [f64; 2] {
+        [self.theta().sin(), -self.theta().cos()]
+    }
+
+    /// Checks the parameters, including the size of the domain.
+    pub fn validate(&self) -> Result<()> {
+        positive("dx", self.dx)?;
+        positive("wavelength", self.wavelength)?;
+        positive("sigma", self.sigma)?;
+        positive("h_ratio", self.h_ratio)?;
+        positive("courant", self.courant)?;
+        positive("c0", self.c0)?;
+        positive("rho0", self.rho0)?;
+        finite("amplitude", self.amplitude)?;
+        finite("angle_deg", self.angle_deg)?;
+        if self.amplitude == 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "amplitude",
+                value: 0.0,
+                reason: "must be non-zero",
+            });
+        }
+        if !(self.angle_deg > 0.0 && self.angle_deg < 90.0) {
+            return Err(Error::InvalidParameter {
+                name: "angle_deg",
+                value: self.angle_deg,
+                reason: "must be strictly between 0 and 90 degrees from the normal",
+            });
+        }
+        if self.dx > self.wavelength / 6.0 {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "must be at most wavelength / 6 to resolve the carrier",
+            });
+        }
+        if self.sigma < self.wavelength {
+            return Err(Error::InvalidParameter {
+                name: "sigma",
+                value: self.sigma,
+                reason: "must be at least one wavelength for a directional packet",
+            });
+        }
+        let (nx, ny) = self.cells();
+        let total = (nx as f64) * (ny as f64) * 3.0;
+        if total > WALL_REFLECTION_MAX_PARTICLES as f64 {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "the domain would exceed WALL_REFLECTION_MAX_PARTICLES: \
+                         use a larger dx or a smaller angle",
+            });
+        }
+        Ok(())
+    }
+
+    /// The lattice group velocity (m/s) of the leap-frog at the carrier
+    /// `k = 2 pi / wavelength` along `direction`, by central differences of
+    /// `omega(k) = (2/dt) asin(c0 |g(k)| dt / 2)`.
+    pub fn lattice_group_velocity(&self, direction: [f64; 2]) -> [f64; 2] {
+        let h = self.h_ratio * self.dx;
+        let dt = self.courant * h / self.c0;
+        let k = 2.0 * core::f64::consts::PI / self.wavelength;
+        let omega = |kv: [f64; 2]| {
+            let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, self.dx, kv);
+            let semi = self.c0 * (g[0] * g[0] + g[1] * g[1]).sqrt();
+            2.0 / dt * (semi * dt / 2.0).min(1.0).asin()
+        };
+        let step = 1e-4 * k;
+        let mut v = [0.0; 2];
+        for (a, va) in v.iter_mut().enumerate() {
+            let mut plus = [k * direction[0], k * direction[1]];
+            let mut minus = plus;
+            plus[a] += step;
+            minus[a] -= step;
+            *va = (omega(plus) - omega(minus)) / (2.0 * step);
+        }
+        v
+    }
+
+    /// Builds the packet on the lattice of `nx` columns and `rows`, runs it to `t_end`
+    /// with `equations` and calls `observe(step, t, particles)` at the start (step 0)
+    /// and after every step.
+    fn run_lattice<T, E>(
+        &self,
+        nx: usize,
+        rows: core::ops::Range<i64>,
+        equations: E,
+        t_end: f64,
+        mut observe: impl FnMut(u64, f64, &Particles<T, 2>),
+    ) -> Result<RunStats>
+    where
+        T: Real,
+        E: AcousticEquations<T, 2>,
+    {
+        let x = lattice::<T>(nx, rows, self.dx);
+        let n = x.len();
+        let (x0, dir) = (self.start(), self.direction());
+        let k = 2.0 * core::f64::consts::PI / self.wavelength;
+        let mut drho = Vec::with_capacity(n);
+        let mut u = Vec::with_capacity(n);
+        for xi in &x {
+            let (a, b) = (xi[0].as_f64() - x0[0], xi[1].as_f64() - x0[1]);
+            let p = self.amplitude
+                * (-(a * a + b * b) / (2.0 * self.sigma * self.sigma)).exp()
+                * (k * (dir[0] * a + dir[1] * b)).cos();
+            drho.push(T::of(p / (self.c0 * self.c0)));
+            let speed = p / (self.rho0 * self.c0);
+            u.push([T::of(dir[0] * speed), T::of(dir[1] * speed)]);
+        }
+        let particles = Particles::new(
+            x,
+            u,
+            drho,
+            vec![T::of(self.rho0 * self.dx * self.dx); n],
+            vec![Role::Fluid; n],
+        )?;
+        let h = T::of(self.h_ratio * self.dx);
+        let dt = T::of(self.courant) * h / T::of(self.c0);
+        let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, dt)
+            .search(CellList::new())
+            .build()?;
+        observe(0, 0.0, sim.particles());
+        sim.run_with(T::of(t_end), |view| {
+            observe(view.step, view.t.as_f64(), view.particles);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// Runs the wall case and the free reference in scalar `T` and measures the angle
+    /// and the amplitude of the reflection.
+    pub fn run<T: Real>(&self) -> Result<WallReflectionOutcome> {
+        self.validate()?;
+        let (nx, ny) = self.cells();
+        let n_wall = nx * ny;
+        let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
+            .with_linearisation(Linearisation::Strict);
+        let c0_squared = self.c0 * self.c0;
+        let pressure = |d: T| d.as_f64() * c0_squared;
+        let wall = Wall::rigid([T::zero(), T::zero()], [T::zero(), T::one()])?;
+        let v_lattice = self.lattice_group_velocity(self.direction());
+        let group_speed = v_lattice[0].hypot(v_lattice[1]);
+        let t_hit = self.path_to_wall() / group_speed;
+        let t_end = 2.0 * t_hit;
+        // Both runs take the same steps: sample the reflected wave every `stride` steps.
+        let dt = self.courant * self.h_ratio * self.dx / self.c0;
+        let steps = ((t_end / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
+        let stride = (steps / 96).max(1);
+        let sampled = |step: u64, t: f64| t >= t_hit && (step % stride == 0 || step == steps);
+
+        // The free run: the fluid continued below the wall, no wall.
+        let mut free_above: Vec<(u64, Vec<f64>)> = Vec::new();
+        let mut free_end = Vec::new();
+        let mut free_start = 0.0;
+        self.run_lattice::<T, _>(
+            nx,
+            -(ny as i64)..ny as i64,
+            linear,
+            t_end,
+            |step, t, particles| {
+                if step == 0 {
+                    free_start = particles.drho().iter().map(|&d| pressure(d).powi(2)).sum();
+                }
+                if sampled(step, t) {
+                    let p: Vec<f64> = particles.drho()[n_wall..]
+                        .iter()
+                        .map(|&d| pressure(d))
+                        .collect();
+                    free_above.push((step, p));
+                }
+                if step == steps {
+                    free_end = particles.drho().iter().map(|&d| pressure(d)).collect();
+                }
+            },
+        )?;
+        if free_end.is_empty() {
+            return Err(Error::EmptyDomain {
+                what: "the free run ended before its last step",
+            });
+        }
+
+        // The wall run: the incident packet on its way in, and the reflected wave
+        // R = p_wall - p_free above the wall on its way out, each followed by a window
+        // of radius `clearance` around the packet's predicted centre.
+        let clear = self.clearance();
+        let x0 = self.start();
+        let predicted = |t: f64| [x0[0] + v_lattice[0] * t, x0[1] + v_lattice[1] * t];
+        let snap_times = [0.0, t_hit, t_end];
+        let mut snapshots: Vec<FieldSnapshot> = Vec::new();
+        let (mut incident, mut reflected) = (Vec::new(), Vec::new());
+        let mut p_wall_end = Vec::new();
+        let mut next_free = 0;
+        let stats = self.run_lattice::<T, _>(
+            nx,
+            0..ny as i64,
+            MirrorWalls::new(linear, vec![wall]),
+            t_end,
+            |step, t, particles| {
+                let p: Vec<f64> = particles.drho().iter().map(|&d| pressure(d)).collect();
+                if t < t_hit {
+                    let s = windowed_centroid(t, particles.x(), &p, predicted(t), clear);
+                    if s.x[1] >= clear {
+                        incident.push(s);
+                    }
+                }
+                if next_free < free_above.len() && free_above[next_free].0 == step {
+                    let difference: Vec<f64> = p
+                        .iter()
+                        .zip(&free_above[next_free].1)
+                        .map(|(a, b)| a - b)
+                        .collect();
+                    let guess = predicted(t);
+                    let s = windowed_centroid(
+                        t,
+                        particles.x(),
+                        &difference,
+                        [guess[0], guess[1].abs()],
+                        clear,
+                    );
+                    if s.x[1] >= clear {
+                        reflected.push(s);
+                    }
+                    next_free += 1;
+                }
+                if snapshots.len() < snap_times.len() && snap_times[snapshots.len()] <= t {
+                    snapshots.push(FieldSnapshot { t, p: p.clone() });
+                }
+                if step == steps {
+                    p_wall_end = p;
+                }
+            },
+        )?;
+        if p_wall_end.is_empty() || snapshots.len() < snap_times.len() {
+            return Err(Error::EmptyDomain {
+                what: "the wall run ended before its last step",
+            });
+        }
+
+        if incident.len() < 3 || reflected.len() < 3 {
+            return Err(Error::EmptyDomain {
+                what: "too few samples of the packet clear of the wall to fit a direction",
+            });
+        }
+        let vi = fit_velocity(&incident);
+        let vr = fit_velocity(&reflected);
+        let angle_incident_deg = vi[0].atan2(-vi[1]).to_degrees();
+        let angle_measured_deg = vr[0].atan2(vr[1]).to_degrees();
+        let angle_lattice_deg = v_lattice[0].atan2(-v_lattice[1]).to_degrees();
+
+        // Amplitude at the end: R against the mirrored free field M.
+        let (mut rm, mut mm, mut fm, mut above) = (0.0, 0.0, 0.0, 0.0);
+        for j in 0..ny {
+            for i in 0..nx {
+                let w = j * nx + i;
+                let f_here = free_end[n_wall + w];
+                let f_mirror = free_end[(ny - 1 - j) * nx + i];
+                rm += (p_wall_end[w] - f_here) * f_mirror;
+                mm += f_mirror * f_mirror;
+                fm += f_here * f_mirror;
+                above += f_here * f_here;
+            }
+        }
+        let travel_peak = free_end.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let free_field = (-(ny as i64)..ny as i64)
+            .flat_map(|row| (0..nx).map(move |i| (i, row)))
+            .zip(&free_end)
+            .map(|((i, row), &p)| ((i as f64 + 0.5) * self.dx, (row as f64 + 0.5) * self.dx, p))
+            .collect();
+        Ok(WallReflectionOutcome {
+            angle_measured_deg,
+            angle_incident_deg,
+            angle_exact_deg: self.angle_deg,
+            angle_lattice_deg,
+            r_measured: rm / mm,
+            r_exact: 1.0,
+            r_free: fm / mm,
+            trailing_free: (above / free_start).sqrt(),
+            travel_decay: travel_peak / self.amplitude.abs(),
+            group_speed_ratio: vr[0].hypot(vr[1]) / self.c0,
+            group_speed_lattice: group_speed / self.c0,
+            t_hit,
+            t_end,
+            incident,
+            reflected,
+            x: lattice::<f64>(nx, 0..ny as i64, self.dx),
+            dx: self.dx,
+            snapshots,
+            free_end: free_field,
+            particles: 3 * n_wall,
+            stats,
+        })
+    }
+}
+
+/// The centroid of `p^2` (weights) over the particles at `x` within `radius` of a centre
+/// that starts at `guess` and is moved to the centroid found, five times (a mean shift,
+/// which follows the packet and leaves out what lies far from it).
+fn windowed_centroid<T: Real>(
+    t: f64,
+    x: &[[T; 2]],
+    p: &[f64],
+    guess: [f64; 2],
+    radius: f64,
+) -> CentroidSample {
+    let mut centre = guess;
+    let mut energy = 0.0;
+    for _ in 0..5 {
+        let (mut e, mut cx, mut cy) = (0.0, 0.0, 0.0);
+        for (xi, &pi) in x.iter().zip(p) {
+            let (a, b) = (xi[0].as_f64(), xi[1].as_f64());
+            if (a - centre[0]).powi(2) + (b - centre[1]).powi(2) > radius * radius {
+                continue;
+            }
+            let w = pi * pi;
+            e += w;
+            cx += w * a;
+            cy += w * b;
+        }
+        if e <= 0.0 {
+            break;
+        }
+        centre = [cx / e, cy / e];
+        energy = e;
+    }
+    CentroidSample {
+        t,
+        x: centre,
+        energy,
+    }
+}
