@@ -87,6 +87,7 @@ pub use probe::Probes;
 pub use pulse::GaussianPulse;
 pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};
+pub use scene::{PlaneWave2d, WallReflection2d};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use split_source::SplitSource;

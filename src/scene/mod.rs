@@ -28,3 +28,7 @@ pub use wall_reflection_2d::{
     CentroidSample, FieldSnapshot, WallReflection2d, WallReflectionOutcome,
     WALL_REFLECTION_MAX_PARTICLES,
 };
+
+mod plane_wave_2d;
+
+pub use plane_wave_2d::{PlaneWave2d, PlaneWave2dOutcome};

@@ -1,0 +1,240 @@
+//! A plane wave at an oblique angle through a periodic 2D box.
+
+use core::f64::consts::PI;
+use core::ops::ControlFlow;
+
+use crate::equations::{LinearAcoustics, Linearisation};
+use crate::error::{positive, Error, Result};
+use crate::kernel::CubicSpline;
+use crate::neighbor::{CellList, PeriodicBox};
+use crate::particles::{Particles, Role};
+use crate::scalar::Real;
+use crate::simulation::{RunStats, SimulationBuilder};
+use crate::source::NoSource;
+use crate::stability::lattice_symbol;
+
+/// A plane wave `p = pA sin(k . x - omega t)` travelling at `angle_deg` from the x axis
+/// through a box periodic along both axes; strictly linear acoustics (fixed particles,
+/// [`Linearisation::Strict`]), cubic spline, [`CellList`] search, [`PeriodicBox`],
+/// leap-frog.
+///
+/// The box is `Lx x Ly` with `Lx = lambda / cos(theta)`, `Ly = lambda / sin(theta)`,
+/// rounded to whole numbers of particles (which fixes the actual angle and wavelength,
+/// both reported), so exactly one wavelength fits along each axis and the wave never
+/// meets a boundary; an axis the wave does not vary along gets the fewest particles a
+/// periodic box allows. The phase is followed step by step from the field's projection
+/// on `sin(k.x)` and `cos(k.x)` and compared with the lattice analysis
+/// ([`lattice_symbol`] and the leap-frog's `sin(omega dt/2)`).
+///
+/// ```
+/// use sph_acoustics::scene::PlaneWave2d;
+///
+/// let wave = PlaneWave2d { dx: 0.1, periods: 1.0, ..PlaneWave2d::default() };
+/// let outcome = wave.run::<f64>()?;
+/// // The simulated phase speed is the lattice analysis's.
+/// assert!((outcome.phase_speed_ratio - outcome.predicted_ratio).abs() < 1e-2);
+/// assert!(PlaneWave2d { angle_deg: 95.0, ..wave }.run::<f64>().is_err());
+/// # Ok::<(), sph_acoustics::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneWave2d {
+    /// Particle spacing (m), at most `wavelength / 4`.
+    pub dx: f64,
+    /// Direction of travel, degrees from the x axis (0 to 90).
+    pub angle_deg: f64,
+    /// `h / dx`.
+    pub h_ratio: f64,
+    /// Courant number `c0 dt / h`.
+    pub courant: f64,
+    /// Simulated time in wave periods.
+    pub periods: f64,
+    /// Nominal wavelength (m), before the rounding to whole particles.
+    pub wavelength: f64,
+    /// Pressure amplitude (Pa).
+    pub amplitude: f64,
+    /// Sound speed (m/s).
+    pub c0: f64,
+    /// Quiescent density (kg/m^2).
+    pub rho0: f64,
+}
+
+impl Default for PlaneWave2d {
+    /// dx 0.025 m, 30 degrees, h/dx 2, C 1, 3 periods, wavelength 1 m, 1 Pa, c0 340 m/s,
+    /// rho0 1.2.
+    fn default() -> Self {
+        Self {
+            dx: 0.025,
+            angle_deg: 30.0,
+            h_ratio: 2.0,
+            courant: 1.0,
+            periods: 3.0,
+            wavelength: 1.0,
+            amplitude: 1.0,
+            c0: 340.0,
+            rho0: 1.2,
+        }
+    }
+}
+
+/// What a [`PlaneWave2d`] run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneWave2dOutcome {
+    /// RMS error of the pressure at the end against the exact wave, over `pA`.
+    pub rel_err: f64,
+    /// Simulated phase speed over `c0`: the unwrapped phase of the projection over
+    /// `omega t`.
+    pub phase_speed_ratio: f64,
+    /// The lattice analysis's phase speed over `c0` (leap-frog included).
+    pub predicted_ratio: f64,
+    /// Amplitude of the projection at the end over `pA`.
+    pub amplitude_ratio: f64,
+    /// The actual direction of travel (degrees from the x axis).
+    pub angle_deg: f64,
+    /// The actual wavenumber (rad/m).
+    pub k: [f64; 2],
+    /// Simulated time (s).
+    pub t_end: f64,
+    /// `(x, y, p)` at the end (m, m, Pa).
+    pub field: Vec<(f64, f64, f64)>,
+    /// Run statistics.
+    pub stats: RunStats,
+}
+
+/// Particles along an axis whose wavenumber component is `cosine * 2 pi / lambda`.
+fn cells_along(cosine: f64, dx: f64, lambda: f64, min_cells: usize) -> (usize, f64) {
+    if cosine.abs() < 1e-9 {
+        (min_cells, 0.0)
+    } else {
+        let n = ((lambda / (cosine.abs() * dx)).round() as usize).max(min_cells);
+        (n, cosine.signum() * 2.0 * PI / (n as f64 * dx))
+    }
+}
+
+impl PlaneWave2d {
+    fn validate(&self) -> Result<()> {
+        positive("dx", self.dx)?;
+        positive("h_ratio", self.h_ratio)?;
+        positive("courant", self.courant)?;
+        positive("periods", self.periods)?;
+        positive("wavelength", self.wavelength)?;
+        positive("amplitude", self.amplitude)?;
+        positive("c0", self.c0)?;
+        positive("rho0", self.rho0)?;
+        if !(0.0..=90.0).contains(&self.angle_deg) {
+            return Err(Error::InvalidParameter {
+                name: "angle_deg",
+                value: self.angle_deg,
+                reason: "must be between 0 and 90 degrees",
+            });
+        }
+        if self.dx > self.wavelength / 4.0 {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "must be at most wavelength / 4",
+            });
+        }
+        Ok(())
+    }
+
+    /// Runs the wave in scalar `T` and measures its phase, amplitude and error.
+    pub fn run<T: Real>(&self) -> Result<PlaneWave2dOutcome> {
+        self.validate()?;
+        let (c0, rho0, amplitude, dx) = (self.c0, self.rho0, self.amplitude, self.dx);
+        let h = self.h_ratio * dx;
+        let theta = self.angle_deg.to_radians();
+        // The box must be wider than twice the search radius (2h + skin 0.1h).
+        let min_cells = (4.4 * h / dx).ceil() as usize + 2;
+        let (nx, kx) = cells_along(theta.cos(), dx, self.wavelength, min_cells);
+        let (ny, ky) = cells_along(theta.sin(), dx, self.wavelength, min_cells);
+        let k = [kx, ky];
+        let k_norm = (kx * kx + ky * ky).sqrt();
+        let unit = [kx / k_norm, ky / k_norm];
+        let omega = c0 * k_norm;
+        let mut x = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                x.push([(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx]);
+            }
+        }
+        let n = x.len();
+        let phase0: Vec<f64> = x.iter().map(|x| k[0] * x[0] + k[1] * x[1]).collect();
+        let drho: Vec<T> = phase0
+            .iter()
+            .map(|ph| T::of(amplitude * ph.sin() / (c0 * c0)))
+            .collect();
+        let u = phase0
+            .iter()
+            .map(|ph| {
+                let speed = amplitude * ph.sin() / (rho0 * c0);
+                [T::of(unit[0] * speed), T::of(unit[1] * speed)]
+            })
+            .collect();
+        let x_t = x.iter().map(|p| [T::of(p[0]), T::of(p[1])]).collect();
+        let particles = Particles::new(
+            x_t,
+            u,
+            drho,
+            vec![T::of(rho0 * dx * dx); n],
+            vec![Role::Fluid; n],
+        )?;
+        let equations =
+            LinearAcoustics::new(T::of(rho0), T::of(c0))?.with_linearisation(Linearisation::Strict);
+        let dt = self.courant * h / c0;
+        let mut sim = SimulationBuilder::new(particles, equations, NoSource, T::of(h), T::of(dt))
+            .search(CellList::new())
+            .domain(PeriodicBox::new(
+                [T::zero(), T::zero()],
+                [T::of(nx as f64 * dx), T::of(ny as f64 * dx)],
+                [true, true],
+            )?)
+            .build()?;
+        let basis: Vec<(f64, f64)> = phase0.iter().map(|ph| (ph.sin(), ph.cos())).collect();
+        let scale = 2.0 / n as f64 * c0 * c0 / amplitude;
+        let project = |p: &Particles<T, 2>| {
+            let (mut a, mut b) = (0.0, 0.0);
+            for (d, (s, c)) in p.drho().iter().zip(&basis) {
+                a += d.as_f64() * s;
+                b += d.as_f64() * c;
+            }
+            (
+                (-b * scale).atan2(a * scale),
+                ((a * a + b * b).sqrt()) * scale,
+            )
+        };
+        let t_end = self.periods * 2.0 * PI / omega;
+        let (mut phase, mut last, mut amplitude_ratio) = (0.0, 0.0, 1.0);
+        let stats = sim.run_with(T::of(t_end), |view| {
+            let (wrapped, a) = project(view.particles);
+            let mut delta = wrapped - last;
+            delta -= (delta / (2.0 * PI)).round() * 2.0 * PI;
+            phase += delta;
+            last = wrapped;
+            amplitude_ratio = a;
+            ControlFlow::Continue(())
+        })?;
+        let t = sim.t().as_f64();
+        let mut sum_sq = 0.0;
+        let mut field = Vec::with_capacity(n);
+        for (i, x) in x.iter().enumerate() {
+            let p = sim.pressure(i).as_f64();
+            let exact = amplitude * (phase0[i] - omega * t).sin();
+            sum_sq += (p - exact).powi(2);
+            field.push((x[0], x[1], p));
+        }
+        let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, dx, k);
+        let omega_semi = c0 * (g[0] * g[0] + g[1] * g[1]).sqrt();
+        let omega_leap_frog = 2.0 / stats.dt * (omega_semi * stats.dt / 2.0).asin();
+        Ok(PlaneWave2dOutcome {
+            rel_err: (sum_sq / n as f64).sqrt() / amplitude,
+            phase_speed_ratio: phase / (omega * t),
+            predicted_ratio: omega_leap_frog / omega,
+            amplitude_ratio,
+            angle_deg: ky.atan2(kx).to_degrees(),
+            k,
+            t_end: t,
+            field,
+            stats,
+        })
+    }
+}
