@@ -5,7 +5,7 @@ use crate::equations::{AcousticEquations, PairContext, PairState, PairwiseEquati
 use crate::kernel::Kernel;
 use crate::neighbor::NeighborList;
 use crate::particles::{Particles, Role};
-use crate::scalar::{norm_squared, sub, Real};
+use crate::scalar::{dot, norm_squared, sub, Real};
 
 /// Equations `E` with plane walls: the rates of `E` plus, for every [`Wall`], the pair
 /// terms of the mirror images of the particles across it.
@@ -20,10 +20,18 @@ use crate::scalar::{norm_squared, sub, Real};
 /// midway between two lattice planes the images complete the kernel support exactly as
 /// ghost layers of depth `support` would.
 ///
-/// Limits: each wall is mirrored on its own (single reflections). Two walls closer than
-/// two kernel supports (a thin pipe) or meeting at a corner need images of images as
-/// well, which are not added: keep walls at least `2 * support` apart and use single
-/// walls (1D ends, half-spaces). Particles behind a wall get no image.
+/// Corners: walls with perpendicular normals (the sides of a rectangle or a box) also
+/// give the images across two (in 3D: two or three) of them at once, the image of the
+/// image, so that a particle in a corner sees the full support; since the reflections
+/// across perpendicular walls commute and
+/// $|\mathbf x_i - \mathbf x_j''|^2 = |\mathbf x_i - \mathbf x_j|^2 + 4 d_{ia} d_{ja} + 4 d_{ib} d_{jb}$,
+/// the neighbour list still suffices. A 2D box or a 3D room with rigid or soft walls
+/// works this way.
+///
+/// Limits: parallel walls are mirrored one at a time (no repeated reflections), so two
+/// parallel walls must be at least two kernel supports apart (not a thin pipe); walls
+/// meeting at an angle other than 90 degrees get no corner images. Particles behind a
+/// wall get no image.
 ///
 /// ```
 /// use sph_acoustics::*;
@@ -42,12 +50,54 @@ use crate::scalar::{norm_squared, sub, Real};
 pub struct MirrorWalls<E, T, const D: usize> {
     inner: E,
     walls: Vec<Wall<T, D>>,
+    corners: Vec<Vec<usize>>,
+}
+
+/// Whether two unit normals are perpendicular (to round-off).
+fn perpendicular<T: Real, const D: usize>(a: &Wall<T, D>, b: &Wall<T, D>) -> bool {
+    dot(&a.normal(), &b.normal()).as_f64().abs() < 1e-9
+}
+
+/// Every set of at least two pairwise perpendicular walls (indices in increasing
+/// order), grown from `set` by walls after its last member.
+fn corner_sets<T: Real, const D: usize>(
+    walls: &[Wall<T, D>],
+    set: &mut Vec<usize>,
+    out: &mut Vec<Vec<usize>>,
+) {
+    let next = set.last().map_or(0, |&last| last + 1);
+    for w in next..walls.len() {
+        if set.iter().all(|&v| perpendicular(&walls[v], &walls[w])) {
+            set.push(w);
+            if set.len() >= 2 {
+                out.push(set.clone());
+            }
+            corner_sets(walls, set, out);
+            set.pop();
+        }
+    }
 }
 
 impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
     /// The equations `inner` bounded by `walls` (none: exactly `inner`'s rates).
+    ///
+    /// Walls with perpendicular normals meet at corners (the edges and corners of a
+    /// box): for every such set, each particle near all of its walls also gets the
+    /// images across all of them (the image of the image; in 3D also the image of that).
     pub fn new(inner: E, walls: Vec<Wall<T, D>>) -> Self {
-        Self { inner, walls }
+        let mut corners = Vec::new();
+        corner_sets(&walls, &mut Vec::new(), &mut corners);
+        Self {
+            inner,
+            walls,
+            corners,
+        }
+    }
+
+    /// The sets of pairwise perpendicular walls whose combined images are added
+    /// (indices into [`walls`](Self::walls)).
+    pub fn corners(&self) -> &[Vec<usize>] {
+        &self.corners
     }
 
     /// The wrapped equations.
@@ -110,6 +160,54 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
                     let b = PairState {
                         u: u_image,
                         drho: drho_image,
+                        mass: mass[j],
+                    };
+                    visit(i, &a, &b, &grad);
+                    pairs += 1;
+                }
+            }
+        }
+        for corner in &self.corners {
+            let near = |x: &[T; D]| {
+                corner.iter().all(|&w| {
+                    let d = self.walls[w].signed_distance(x);
+                    d >= T::zero() && d < support
+                })
+            };
+            let inside = |x: &[T; D]| {
+                corner
+                    .iter()
+                    .all(|&w| self.walls[w].signed_distance(x) >= T::zero())
+            };
+            for i in 0..particles.len() {
+                if role[i] != Role::Fluid || !near(&x[i]) {
+                    continue;
+                }
+                let a = PairState {
+                    u: u[i],
+                    drho: drho[i],
+                    mass: mass[i],
+                };
+                let row = neighbors.neighbors(i);
+                for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
+                    if !inside(&x[j]) {
+                        continue;
+                    }
+                    let (mut xj, mut uj, mut dj) = (x[j], u[j], drho[j]);
+                    for &w in corner {
+                        let wall = &self.walls[w];
+                        xj = wall.image_point(&xj);
+                        (uj, dj) = wall.image_state(&uj, dj);
+                    }
+                    let xij = sub(&x[i], &xj);
+                    let rij_squared = norm_squared(&xij);
+                    if rij_squared >= support_squared {
+                        continue;
+                    }
+                    let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
+                    let b = PairState {
+                        u: uj,
+                        drho: dj,
                         mass: mass[j],
                     };
                     visit(i, &a, &b, &grad);
@@ -254,5 +352,258 @@ where
     #[inline(always)]
     fn velocity_pair(&self, a: &PairState<T, D>, b: &PairState<T, D>, grad: &[T; D]) -> [T; D] {
         self.inner.velocity_pair(a, b, grad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::boundary::WallKind;
+    use crate::equations::{LinearAcoustics, Linearisation};
+    use crate::kernel::CubicSpline;
+    use crate::neighbor::{AllPairs, CellList, NeighborSearch};
+    use crate::simulation::SimulationBuilder;
+    use crate::source::NoSource;
+    use crate::stability::lattice_symbol;
+    use core::ops::ControlFlow;
+
+    /// A deterministic number in [-1, 1).
+    fn noise(seed: u64) -> f64 {
+        let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// Jittered particles in the corner `[0, 0.6)^D` with random fields and masses.
+    fn corner_scene<const D: usize>(dx: f64) -> Particles<f64, D> {
+        let per_side: usize = 6;
+        let mut x = Vec::new();
+        for n in 0..per_side.pow(D as u32) {
+            let mut p = [0.0; D];
+            let mut rest = n;
+            for (k, c) in p.iter_mut().enumerate() {
+                *c = ((rest % per_side) as f64 + 0.5 + 0.3 * noise((n * D + k) as u64)) * dx;
+                rest /= per_side;
+            }
+            x.push(p);
+        }
+        let n = x.len();
+        let u = (0..n)
+            .map(|i| core::array::from_fn(|k| 1e-3 * noise(1000 + (i * D + k) as u64)))
+            .collect();
+        let drho = (0..n).map(|i| 1e-4 * noise(5000 + i as u64)).collect();
+        let mass = (0..n)
+            .map(|i| dx.powi(D as i32) * (1.0 + 0.2 * noise(9000 + i as u64)))
+            .collect();
+        Particles::new(x, u, drho, mass, vec![Role::Fluid; n]).unwrap()
+    }
+
+    /// The particles plus explicit ghosts: their images across every non-empty set of
+    /// the (pairwise perpendicular) walls, as driven particles.
+    fn with_all_ghosts<const D: usize>(
+        p: &Particles<f64, D>,
+        walls: &[Wall<f64, D>],
+    ) -> Particles<f64, D> {
+        let n = p.len();
+        let (mut x, mut u, mut drho, mut mass) = (
+            p.x().to_vec(),
+            p.u().to_vec(),
+            p.drho().to_vec(),
+            p.mass().to_vec(),
+        );
+        let mut role = vec![Role::Fluid; n];
+        for subset in 1..(1usize << walls.len()) {
+            for i in 0..n {
+                let (mut xi, mut ui, mut di) = (p.x()[i], p.u()[i], p.drho()[i]);
+                for (w, wall) in walls.iter().enumerate() {
+                    if subset & (1 << w) != 0 {
+                        xi = wall.image_point(&xi);
+                        (ui, di) = wall.image_state(&ui, di);
+                    }
+                }
+                x.push(xi);
+                u.push(ui);
+                drho.push(di);
+                mass.push(p.mass()[i]);
+                role.push(Role::Driven);
+            }
+        }
+        Particles::new(x, u, drho, mass, role).unwrap()
+    }
+
+    fn corner_equals_ghosts<const D: usize>(kinds: [WallKind; D]) {
+        let dx = 0.1;
+        let h = 1.3 * dx;
+        let walls: Vec<Wall<f64, D>> = (0..D)
+            .map(|a| {
+                let normal = core::array::from_fn(|k| if k == a { 1.0 } else { 0.0 });
+                Wall::new([0.0; D], normal, kinds[a]).unwrap()
+            })
+            .collect();
+        let p = corner_scene::<D>(dx);
+        let ghosts = with_all_ghosts(&p, &walls);
+        for linearisation in [Linearisation::Paper, Linearisation::Strict] {
+            let linear = LinearAcoustics::new(1.2, 340.0)
+                .unwrap()
+                .with_linearisation(linearisation);
+            let mirrored = MirrorWalls::new(linear, walls.clone());
+            assert_eq!(mirrored.corners().len(), (1 << D) - 1 - D);
+            let n = p.len();
+            let mut list = NeighborList::new();
+            AllPairs.find(p.x(), 2.0 * h, &mut list);
+            let mut glist = NeighborList::new();
+            AllPairs.find(ghosts.x(), 2.0 * h, &mut glist);
+            let (mut drate, mut gd) = (vec![0.0; n], vec![0.0; ghosts.len()]);
+            mirrored.density_rate(&CubicSpline, h, &p, &list, &mut drate);
+            linear.density_rate(&CubicSpline, h, &ghosts, &glist, &mut gd);
+            let (mut urate, mut gu) = (vec![[0.0; D]; n], vec![[0.0; D]; ghosts.len()]);
+            mirrored.velocity_rate(&CubicSpline, h, &p, &list, &mut urate);
+            linear.velocity_rate(&CubicSpline, h, &ghosts, &glist, &mut gu);
+            let dscale = gd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let uscale = gu.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..n {
+                assert!(
+                    (drate[i] - gd[i]).abs() <= 1e-12 * dscale,
+                    "{kinds:?} density row {i}: {} vs {}",
+                    drate[i],
+                    gd[i]
+                );
+                for k in 0..D {
+                    assert!(
+                        (urate[i][k] - gu[i][k]).abs() <= 1e-12 * uscale,
+                        "{kinds:?} velocity row {i}: {:?} vs {:?}",
+                        urate[i],
+                        gu[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn corner_images_equal_explicit_ghosts() {
+        use WallKind::{Rigid, Soft};
+        corner_equals_ghosts::<2>([Rigid, Rigid]);
+        corner_equals_ghosts::<2>([Soft, Soft]);
+        corner_equals_ghosts::<2>([Rigid, Soft]);
+        corner_equals_ghosts::<3>([Rigid, Rigid, Rigid]);
+        corner_equals_ghosts::<3>([Rigid, Soft, Rigid]);
+    }
+
+    #[test]
+    fn parallel_and_oblique_walls_get_no_corner_images() {
+        let linear = LinearAcoustics::<f64>::new(1.2, 340.0).unwrap();
+        let walls = vec![
+            Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap(),
+            Wall::rigid([1.0, 0.0], [-1.0, 0.0]).unwrap(),
+            Wall::rigid([0.0, 0.0], [1.0, 1.0]).unwrap(),
+        ];
+        assert!(MirrorWalls::new(linear, walls).corners().is_empty());
+        // A rectangle: four corners, no set of three.
+        let walls = vec![
+            Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap(),
+            Wall::rigid([1.0, 0.0], [-1.0, 0.0]).unwrap(),
+            Wall::rigid([0.0, 0.0], [0.0, 1.0]).unwrap(),
+            Wall::rigid([0.0, 1.0], [0.0, -1.0]).unwrap(),
+        ];
+        assert_eq!(
+            MirrorWalls::new(linear, walls).corners(),
+            &[vec![0, 2], vec![0, 3], vec![1, 2], vec![1, 3]]
+        );
+    }
+
+    /// The mode `cos(pi x / L) cos(pi y / L)` of a square box with four rigid walls: with
+    /// the corner images the mirror walls make it an exact eigenvector of the discrete
+    /// operator, so the field stays that shape and oscillates at the lattice frequency
+    /// `c0 |g(k)|` (leap-frog mapped); without them the corners spoil both.
+    fn box_mode(corners: bool) -> (f64, f64) {
+        let (l, dx, c0, rho0) = (1.0_f64, 0.05, 340.0, 1.2);
+        let h = 2.0 * dx;
+        let n_side = (l / dx).round() as usize;
+        let mut x = Vec::new();
+        for j in 0..n_side {
+            for i in 0..n_side {
+                x.push([(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx]);
+            }
+        }
+        let k = core::f64::consts::PI / l;
+        let shape: Vec<f64> = x
+            .iter()
+            .map(|p| (k * p[0]).cos() * (k * p[1]).cos())
+            .collect();
+        let n = x.len();
+        let drho = shape.iter().map(|s| 1e-6 * s).collect();
+        let particles = Particles::new(
+            x,
+            vec![[0.0; 2]; n],
+            drho,
+            vec![rho0 * dx * dx; n],
+            vec![Role::Fluid; n],
+        )
+        .unwrap();
+        let linear = LinearAcoustics::new(rho0, c0)
+            .unwrap()
+            .with_linearisation(Linearisation::Strict);
+        let walls = vec![
+            Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap(),
+            Wall::rigid([l, 0.0], [-1.0, 0.0]).unwrap(),
+            Wall::rigid([0.0, 0.0], [0.0, 1.0]).unwrap(),
+            Wall::rigid([0.0, l], [0.0, -1.0]).unwrap(),
+        ];
+        let mut equations = MirrorWalls::new(linear, walls);
+        if !corners {
+            equations.corners.clear();
+        }
+        let dt = h / c0;
+        let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, dt)
+            .search(CellList::new())
+            .build()
+            .unwrap();
+        let norm: f64 = shape.iter().map(|s| s * s).sum();
+        let mut a = vec![1e-6];
+        let mut residual = 0.0_f64;
+        let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, dx, [k, k]);
+        let omega = c0 * (g[0] * g[0] + g[1] * g[1]).sqrt();
+        let period = 2.0 * core::f64::consts::PI / omega;
+        let stats = sim
+            .run_with(2.0 * period, |view| {
+                let d = view.particles.drho();
+                let amp = d.iter().zip(&shape).map(|(d, s)| d * s).sum::<f64>() / norm;
+                let off: f64 = d
+                    .iter()
+                    .zip(&shape)
+                    .map(|(d, s)| (d - amp * s).powi(2))
+                    .sum();
+                residual = residual.max((off / norm).sqrt() / 1e-6);
+                a.push(amp);
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        // a_{n+1} + a_{n-1} = 2 cos(omega dt) a_n for an exact eigenvector.
+        let (mut num, mut den) = (0.0, 0.0);
+        for n in 1..a.len() - 1 {
+            num += a[n] * (a[n + 1] + a[n - 1]);
+            den += 2.0 * a[n] * a[n];
+        }
+        let dt = stats.dt;
+        let measured = (num / den).acos() / dt;
+        let leap_frog = 2.0 / dt * (omega * dt / 2.0).asin();
+        (measured / leap_frog - 1.0, residual)
+    }
+
+    #[test]
+    fn rigid_box_mode_is_exact_with_corner_images() {
+        let (frequency_error, residual) = box_mode(true);
+        eprintln!("corner images: frequency error {frequency_error:.2e}, shape residual {residual:.2e}; without: {:?}", box_mode(false));
+        assert!(frequency_error.abs() < 1e-9, "{frequency_error}");
+        assert!(residual < 1e-9, "{residual}");
+        // The test can fail: without the corner images the mode is no eigenvector.
+        let (frequency_error, residual) = box_mode(false);
+        assert!(
+            frequency_error.abs() > 1e-6 || residual > 1e-4,
+            "{frequency_error} {residual}"
+        );
     }
 }
