@@ -128,7 +128,7 @@ fn write_outputs(
     let theta = case.angle_deg.to_radians();
     let hit = [start[0] + start[1] * theta.tan(), 0.0];
     let end = [hit[0] + start[1] * theta.tan(), start[1]];
-    Plot::new(
+    let mut path = Plot::new(
         format!(
             "packet path: angle {:.3} deg in, {:.3} deg out (exact {} deg)",
             o.angle_incident_deg, o.angle_measured_deg, case.angle_deg
@@ -161,8 +161,10 @@ fn write_outputs(
         .with_color((80, 80, 80)),
     )
     .with(Series::new("rigid wall", vec![(0.0, 0.0), (lx, 0.0)], Mark::Line).with_color((0, 0, 0)))
-    .legend_at(Legend::UpperRight)
-    .write_png(&dir.join("path.png"), 900, 600)?;
+    .legend_at(Legend::UpperRight);
+    // Room above the path for the legend.
+    path.y_range = Some((-0.05 * start[1], 1.45 * start[1]));
+    path.write_png(&dir.join("path.png"), 900, 600)?;
     println!("wrote {}", dir.display());
     Ok(())
 }

@@ -32,7 +32,7 @@ fn oblique_reflection_is_specular_with_pressure_coefficient_plus_one() {
             (o.angle_incident_deg - o.angle_lattice_deg).abs() < 0.01,
             "{line}"
         );
-        // Specular law, from the reflected wave's own centroid (measured: within 0.07
+        // Specular law, from the reflected wave's own centroid (measured: within 0.085
         // degrees of the exact angle at this resolution, 0.013 at 20 per wavelength).
         assert!(
             (o.angle_measured_deg - o.angle_exact_deg).abs() < 0.2,
