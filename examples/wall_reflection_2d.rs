@@ -25,9 +25,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-/// A wave packet reflecting from a flat rigid wall at an angle.
+/// A wave packet reflecting from a flat rigid wall at an angle: angle of reflection and
+/// reflection coefficient (against a free run without the wall).
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Angle of incidence from the wall's normal (degrees, strictly between 0 and 90).
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
