@@ -59,6 +59,18 @@ fn oblique_reflection_is_specular_with_pressure_coefficient_plus_one() {
 }
 
 #[test]
+fn single_precision_works() {
+    let o = case(30.0).run::<f32>().unwrap();
+    assert!((o.r_measured - 1.0).abs() < 1e-4, "{}", o.r_measured);
+    assert!(
+        (o.angle_measured_deg - 30.0).abs() < 0.2,
+        "{}",
+        o.angle_measured_deg
+    );
+    assert!(o.r_free.abs() < 1e-2, "{}", o.r_free);
+}
+
+#[test]
 fn bad_parameters_are_errors() {
     let good = case(30.0);
     assert!(good.validate().is_ok());

@@ -59,7 +59,10 @@ pub const WALL_REFLECTION_MAX_PARTICLES: usize = 3_000_000;
 ///   `M(x, y) = p_free(x, -y)`, times the reflection coefficient:
 ///   `r_measured = sum R M / sum M^2` over the particles above the wall at the end.
 ///   The bulk dispersion and the diffraction of the packet, which lower its peak along
-///   the way (`travel_decay`), cancel from this ratio, and only the wall is measured;
+///   the way (`travel_decay`), cancel from this ratio, and only the wall is measured.
+///   On this lattice, symmetric about the wall, the images are exactly the method of
+///   images, so `r_measured` is 1 up to the initial packet's Gaussian tail beyond the
+///   wall's line, which only the free run has (1e-7 at 60 degrees, 4e-11 at 30);
 /// - `r_free`: the same projection for the free run's own field above `y = 0`, what
 ///   reflects with the wall removed (ideally 0).
 ///
@@ -344,8 +347,8 @@ impl WallReflection2d {
     }
 
     /// Builds the packet on the lattice of `nx` columns and `rows`, runs it to `t_end`
-    /// with `equations` and calls `observe(step, t, particles)` at the start (step 0)
-    /// and after every step.
+    /// with `equations`, calls `observe(step, t, particles)` at the start (step 0) and
+    /// after every step, and returns the statistics and the pressure (Pa) at the end.
     fn run_lattice<T, E>(
         &self,
         nx: usize,
@@ -353,7 +356,7 @@ impl WallReflection2d {
         equations: E,
         t_end: f64,
         mut observe: impl FnMut(u64, f64, &Particles<T, 2>),
-    ) -> Result<RunStats>
+    ) -> Result<(RunStats, Vec<f64>)>
     where
         T: Real,
         E: AcousticEquations<T, 2>,
@@ -386,10 +389,18 @@ impl WallReflection2d {
             .search(CellList::new())
             .build()?;
         observe(0, 0.0, sim.particles());
-        sim.run_with(T::of(t_end), |view| {
+        let stats = sim.run_with(T::of(t_end), |view| {
             observe(view.step, view.t.as_f64(), view.particles);
             ControlFlow::Continue(())
-        })
+        })?;
+        let c0_squared = self.c0 * self.c0;
+        let p = sim
+            .particles()
+            .drho()
+            .iter()
+            .map(|d| d.as_f64() * c0_squared)
+            .collect();
+        Ok((stats, p))
     }
 
     /// Runs the wall case and the free reference in scalar `T` and measures the angle
@@ -409,15 +420,13 @@ impl WallReflection2d {
         let t_end = 2.0 * t_hit;
         // Both runs take the same steps: sample the reflected wave every `stride` steps.
         let dt = self.courant * self.h_ratio * self.dx / self.c0;
-        let steps = ((t_end / dt) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
-        let stride = (steps / 96).max(1);
-        let sampled = |step: u64, t: f64| t >= t_hit && (step % stride == 0 || step == steps);
+        let stride = ((t_end / dt) as u64 / 96).max(1);
+        let sampled = |step: u64, t: f64| t >= t_hit && step % stride == 0;
 
         // The free run: the fluid continued below the wall, no wall.
         let mut free_above: Vec<(u64, Vec<f64>)> = Vec::new();
-        let mut free_end = Vec::new();
         let mut free_start = 0.0;
-        self.run_lattice::<T, _>(
+        let (_, free_end) = self.run_lattice::<T, _>(
             nx,
             -(ny as i64)..ny as i64,
             linear,
@@ -433,16 +442,8 @@ impl WallReflection2d {
                         .collect();
                     free_above.push((step, p));
                 }
-                if step == steps {
-                    free_end = particles.drho().iter().map(|&d| pressure(d)).collect();
-                }
             },
         )?;
-        if free_end.is_empty() {
-            return Err(Error::EmptyDomain {
-                what: "the free run ended before its last step",
-            });
-        }
 
         // The wall run: the incident packet on its way in, and the reflected wave
         // R = p_wall - p_free above the wall on its way out, each followed by a window
@@ -453,9 +454,8 @@ impl WallReflection2d {
         let snap_times = [0.0, t_hit, t_end];
         let mut snapshots: Vec<FieldSnapshot> = Vec::new();
         let (mut incident, mut reflected) = (Vec::new(), Vec::new());
-        let mut p_wall_end = Vec::new();
         let mut next_free = 0;
-        let stats = self.run_lattice::<T, _>(
+        let (stats, p_wall_end) = self.run_lattice::<T, _>(
             nx,
             0..ny as i64,
             MirrorWalls::new(linear, vec![wall]),
@@ -488,16 +488,14 @@ impl WallReflection2d {
                     next_free += 1;
                 }
                 if snapshots.len() < snap_times.len() && snap_times[snapshots.len()] <= t {
-                    snapshots.push(FieldSnapshot { t, p: p.clone() });
-                }
-                if step == steps {
-                    p_wall_end = p;
+                    snapshots.push(FieldSnapshot { t, p });
                 }
             },
         )?;
-        if p_wall_end.is_empty() || snapshots.len() < snap_times.len() {
-            return Err(Error::EmptyDomain {
-                what: "the wall run ended before its last step",
+        if snapshots.len() < snap_times.len() {
+            snapshots.push(FieldSnapshot {
+                t: stats.t_end,
+                p: p_wall_end.clone(),
             });
         }
 
