@@ -25,7 +25,7 @@ pub use sponge_tone_1d::SpongeTone1d;
 mod wall_reflection_2d;
 
 pub use wall_reflection_2d::{
-    CentroidSample, FieldSnapshot, WallReflection2d, WallReflectionOutcome,
+    WallReflection2d, WallReflectionCentroid, WallReflectionOutcome, WallReflectionSnapshot,
     WALL_REFLECTION_MAX_PARTICLES,
 };
 

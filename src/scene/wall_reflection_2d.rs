@@ -126,7 +126,7 @@ impl Default for WallReflection2d {
 
 /// One sample of the pressure-energy centroid.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CentroidSample {
+pub struct WallReflectionCentroid {
     /// Time (s).
     pub t: f64,
     /// Centroid (m).
@@ -137,7 +137,7 @@ pub struct CentroidSample {
 
 /// The pressure at every particle of the wall run at one time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FieldSnapshot {
+pub struct WallReflectionSnapshot {
     /// Time (s).
     pub t: f64,
     /// Pressure per particle (Pa), in the order of [`WallReflectionOutcome::x`].
@@ -181,16 +181,16 @@ pub struct WallReflectionOutcome {
     pub t_end: f64,
     /// Centroid of the incident packet in the wall run, after every step while it is
     /// clear of the wall (the samples of the fit).
-    pub incident: Vec<CentroidSample>,
+    pub incident: Vec<WallReflectionCentroid>,
     /// Centroid of the reflected wave `R`, while it is clear of the wall (the samples of
     /// the fit).
-    pub reflected: Vec<CentroidSample>,
+    pub reflected: Vec<WallReflectionCentroid>,
     /// Positions of the wall run's particles (m).
     pub x: Vec<[f64; 2]>,
     /// Spacing (m), for plotting.
     pub dx: f64,
     /// Pressure snapshots of the wall run: at the start, at `t_hit` and at the end.
-    pub snapshots: Vec<FieldSnapshot>,
+    pub snapshots: Vec<WallReflectionSnapshot>,
     /// Pressure of the free run at the end, `(x, y, p)` (m, m, Pa).
     pub free_end: Vec<(f64, f64, f64)>,
     /// Particles in both runs together.
@@ -212,7 +212,7 @@ fn lattice<T: Real>(nx: usize, rows: core::ops::Range<i64>, dx: f64) -> Vec<[T; 
 }
 
 /// Least-squares slopes of `x(t)` and `y(t)`.
-fn fit_velocity(samples: &[CentroidSample]) -> [f64; 2] {
+fn fit_velocity(samples: &[WallReflectionCentroid]) -> [f64; 2] {
     let n = samples.len() as f64;
     let mean_t = samples.iter().map(|s| s.t).sum::<f64>() / n;
     let mut v = [0.0; 2];
@@ -452,7 +452,7 @@ impl WallReflection2d {
         let x0 = self.start();
         let predicted = |t: f64| [x0[0] + v_lattice[0] * t, x0[1] + v_lattice[1] * t];
         let snap_times = [0.0, t_hit, t_end];
-        let mut snapshots: Vec<FieldSnapshot> = Vec::new();
+        let mut snapshots: Vec<WallReflectionSnapshot> = Vec::new();
         let (mut incident, mut reflected) = (Vec::new(), Vec::new());
         let mut next_free = 0;
         let (stats, p_wall_end) = self.run_lattice::<T, _>(
@@ -488,12 +488,12 @@ impl WallReflection2d {
                     next_free += 1;
                 }
                 if snapshots.len() < snap_times.len() && snap_times[snapshots.len()] <= t {
-                    snapshots.push(FieldSnapshot { t, p });
+                    snapshots.push(WallReflectionSnapshot { t, p });
                 }
             },
         )?;
         if snapshots.len() < snap_times.len() {
-            snapshots.push(FieldSnapshot {
+            snapshots.push(WallReflectionSnapshot {
                 t: stats.t_end,
                 p: p_wall_end.clone(),
             });
@@ -564,7 +564,7 @@ fn windowed_centroid<T: Real>(
     p: &[f64],
     guess: [f64; 2],
     radius: f64,
-) -> CentroidSample {
+) -> WallReflectionCentroid {
     let mut centre = guess;
     let mut energy = 0.0;
     for _ in 0..5 {
@@ -585,7 +585,7 @@ fn windowed_centroid<T: Real>(
         centre = [cx / e, cy / e];
         energy = e;
     }
-    CentroidSample {
+    WallReflectionCentroid {
         t,
         x: centre,
         energy,
