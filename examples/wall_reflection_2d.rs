@@ -45,6 +45,10 @@ struct Args {
     /// Standard deviation of the packet's envelope (m), at least one wavelength.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     sigma: f64,
+    /// Rotation of the particle lattice against the wall (degrees, in [0, 90)): 0 puts
+    /// the wall midway between two rows; otherwise it cuts the lattice in a staircase.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    lattice_angle_deg: f64,
     /// Output folder.
     #[arg(long, default_value = "out/wall_reflection_2d")]
     out: PathBuf,
@@ -178,6 +182,7 @@ fn main() -> ExitCode {
         h_ratio: args.h_ratio,
         courant: args.courant,
         sigma: args.sigma,
+        lattice_angle_deg: args.lattice_angle_deg,
         ..WallReflection2d::default()
     };
     if let Err(e) = case.validate() {
@@ -198,17 +203,19 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     }
     println!(
-        "angle_measured={:.4} angle_incident={:.4} angle_lattice={:.4} angle_exact={} r_measured={:.9} r_exact={} r_free={:.3e} group_speed_ratio={:.4} group_speed_lattice={:.4} travel_decay={:.4} dx={} particles={} steps={} wall_s={:.3}",
+        "angle_measured={:.4} angle_incident={:.4} angle_lattice={:.4} angle_exact={} r_measured={:.9} r_exact={} scattered={:.3e} r_free={:.3e} group_speed_ratio={:.4} group_speed_lattice={:.4} travel_decay={:.4} lattice_angle={} dx={} particles={} steps={} wall_s={:.3}",
         o.angle_measured_deg,
         o.angle_incident_deg,
         o.angle_lattice_deg,
         o.angle_exact_deg,
         o.r_measured,
         o.r_exact,
+        o.scattered,
         o.r_free,
         o.group_speed_ratio,
         o.group_speed_lattice,
         o.travel_decay,
+        case.lattice_angle_deg,
         case.dx,
         o.particles,
         o.stats.steps,

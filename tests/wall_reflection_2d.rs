@@ -46,6 +46,7 @@ fn oblique_reflection_is_specular_with_pressure_coefficient_plus_one() {
         // mirror images are exact on a lattice symmetric about the wall.
         assert_eq!(o.r_exact, 1.0);
         assert!((o.r_measured - 1.0).abs() < 1e-6, "{line}");
+        assert!(o.scattered < 1e-4, "{line} scattered {}", o.scattered);
         // With the wall removed nothing comes back above its line.
         assert!(o.r_free.abs() < 1e-2, "{line}");
         // The reflected packet keeps the lattice group speed (measured: within 2%).
@@ -81,6 +82,13 @@ fn bad_parameters_are_errors() {
     for dx in [0.0, -0.05, f64::INFINITY, 0.2] {
         let bad = WallReflection2d { dx, ..good };
         assert!(bad.validate().is_err(), "dx {dx}");
+    }
+    for lattice_angle_deg in [-1.0, 90.0, f64::NAN] {
+        let bad = WallReflection2d {
+            lattice_angle_deg,
+            ..good
+        };
+        assert!(bad.validate().is_err(), "lattice angle {lattice_angle_deg}");
     }
     let bad = WallReflection2d { sigma: 0.5, ..good };
     assert!(bad.validate().is_err());

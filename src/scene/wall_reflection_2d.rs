@@ -60,9 +60,13 @@ pub const WALL_REFLECTION_MAX_PARTICLES: usize = 3_000_000;
 ///   `r_measured = sum R M / sum M^2` over the particles above the wall at the end.
 ///   The bulk dispersion and the diffraction of the packet, which lower its peak along
 ///   the way (`travel_decay`), cancel from this ratio, and only the wall is measured.
-///   On this lattice, symmetric about the wall, the images are exactly the method of
-///   images, so `r_measured` is 1 up to the initial packet's Gaussian tail beyond the
-///   wall's line, which only the free run has (1e-7 at 60 degrees, 4e-11 at 30);
+///   On the aligned lattice, symmetric about the wall, the images are exactly the
+///   method of images, so `r_measured` is 1 up to the initial packet's Gaussian tail
+///   beyond the wall's line, which only the free run has (1e-7 at 60 degrees, 4e-11 at
+///   30); `scattered` says how much of `R` is not the mirrored free field. With
+///   [`lattice_angle_deg`](Self::lattice_angle_deg) > 0 the wall cuts the lattice in a
+///   staircase, `M` is interpolated (Catmull-Rom) between the free run's particles, and
+///   the staircase scatters: see `docs/validation.md`;
 /// - `r_free`: the same projection for the free run's own field above `y = 0`, what
 ///   reflects with the wall removed (ideally 0).
 ///
@@ -104,11 +108,16 @@ pub struct WallReflection2d {
     pub c0: f64,
     /// Quiescent density (kg/m^2).
     pub rho0: f64,
+    /// Rotation of the particle lattice against the wall (degrees, in `[0, 90)`). At 0
+    /// the wall lies midway between two lattice rows and the images sit on the lattice;
+    /// otherwise the wall cuts the lattice in a staircase and the images fall between
+    /// lattice points.
+    pub lattice_angle_deg: f64,
 }
 
 impl Default for WallReflection2d {
     /// dx 1/20 m (20 particles per wavelength), 30 degrees, wavelength 1 m, sigma 1 m,
-    /// h/dx 2, C 1, 1 Pa, c0 340 m/s, rho0 1.2.
+    /// h/dx 2, C 1, 1 Pa, c0 340 m/s, rho0 1.2, lattice aligned with the wall.
     fn default() -> Self {
         Self {
             dx: 0.05,
@@ -120,6 +129,7 @@ impl Default for WallReflection2d {
             amplitude: 1.0,
             c0: 340.0,
             rho0: 1.2,
+            lattice_angle_deg: 0.0,
         }
     }
 }
@@ -159,6 +169,11 @@ pub struct WallReflectionOutcome {
     pub angle_lattice_deg: f64,
     /// Reflection coefficient of the wall: `sum R M / sum M^2` at the end.
     pub r_measured: f64,
+    /// What of `R` the mirrored free field does not explain, `|R - r M| / |r M|` at the
+    /// end: round-off when the images are exact (lattice aligned with the wall), the
+    /// waves a staircase wall scatters otherwise (plus the interpolation's error, about
+    /// 1e-3 at 20 particles per wavelength).
+    pub scattered: f64,
     /// The exact pressure reflection coefficient of a rigid wall, +1.
     pub r_exact: f64,
     /// The same projection for the free run's own field above `y = 0` (what reflects
@@ -199,16 +214,61 @@ pub struct WallReflectionOutcome {
     pub stats: RunStats,
 }
 
-/// Particles on the lattice `((i + 1/2) dx, (j + 1/2) dx)`, `i` in `0..nx`, `j` in
-/// `rows`, row by row.
-fn lattice<T: Real>(nx: usize, rows: core::ops::Range<i64>, dx: f64) -> Vec<[T; 2]> {
-    let mut x = Vec::with_capacity(nx * (rows.end - rows.start).max(0) as usize);
-    for j in rows {
-        for i in 0..nx {
-            x.push([T::of((i as f64 + 0.5) * dx), T::of((j as f64 + 0.5) * dx)]);
+/// Rotates `v` by `angle` (radians).
+fn rotate(v: [f64; 2], angle: f64) -> [f64; 2] {
+    let (s, c) = angle.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// The points `R(alpha) ((i + 1/2) dx, (j + 1/2) dx)` of the lattice rotated by `alpha`
+/// (radians) with `0 <= x < lx` and `y` strictly inside `(y0, y1)` (or on `y1` as well,
+/// with `upper_closed`), row by row, with their indices `(i, j)`. At `alpha = 0` the
+/// rows `j` are those between `y0` and `y1`.
+fn lattice(
+    alpha: f64,
+    dx: f64,
+    lx: f64,
+    (y0, y1): (f64, f64),
+    upper_closed: bool,
+) -> (Vec<[f64; 2]>, Vec<(i64, i64)>) {
+    let corners = [[0.0, y0], [lx, y0], [0.0, y1], [lx, y1]];
+    let (mut lo, mut hi) = ([i64::MAX; 2], [i64::MIN; 2]);
+    for c in corners {
+        let q = rotate(c, -alpha);
+        for a in 0..2 {
+            lo[a] = lo[a].min((q[a] / dx).floor() as i64 - 1);
+            hi[a] = hi[a].max((q[a] / dx).ceil() as i64 + 1);
         }
     }
-    x
+    let (mut x, mut index) = (Vec::new(), Vec::new());
+    let tiny = 1e-9 * dx;
+    for j in lo[1]..=hi[1] {
+        for i in lo[0]..=hi[0] {
+            let p = rotate([(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx], alpha);
+            let below_top = if upper_closed {
+                p[1] <= y1 + tiny
+            } else {
+                p[1] < y1 - tiny
+            };
+            if p[0] >= 0.0 && p[0] < lx && p[1] > y0 + tiny && below_top {
+                x.push(p);
+                index.push((i, j));
+            }
+        }
+    }
+    (x, index)
+}
+
+/// Catmull-Rom weights of the four lattice values around a point at fraction `t` of a
+/// cell (exact for cubics; at `t = 0` the value at the point).
+fn catmull_rom(t: f64) -> [f64; 4] {
+    let (t2, t3) = (t * t, t * t * t);
+    [
+        0.5 * (-t3 + 2.0 * t2 - t),
+        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+        0.5 * (t3 - t2),
+    ]
 }
 
 /// Least-squares slopes of `x(t)` and `y(t)`.
@@ -288,6 +348,13 @@ impl WallReflection2d {
                 reason: "must be non-zero",
             });
         }
+        if !(self.lattice_angle_deg >= 0.0 && self.lattice_angle_deg < 90.0) {
+            return Err(Error::InvalidParameter {
+                name: "lattice_angle_deg",
+                value: self.lattice_angle_deg,
+                reason: "must be in [0, 90) degrees",
+            });
+        }
         if !(self.angle_deg > 0.0 && self.angle_deg < 90.0) {
             return Err(Error::InvalidParameter {
                 name: "angle_deg",
@@ -329,8 +396,9 @@ impl WallReflection2d {
         let h = self.h_ratio * self.dx;
         let dt = self.courant * h / self.c0;
         let k = 2.0 * core::f64::consts::PI / self.wavelength;
+        let alpha = self.lattice_angle_deg.to_radians();
         let omega = |kv: [f64; 2]| {
-            let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, self.dx, kv);
+            let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, self.dx, rotate(kv, -alpha));
             let semi = self.c0 * (g[0] * g[0] + g[1] * g[1]).sqrt();
             2.0 / dt * (semi * dt / 2.0).min(1.0).asin()
         };
@@ -351,8 +419,7 @@ impl WallReflection2d {
     /// after every step, and returns the statistics and the pressure (Pa) at the end.
     fn run_lattice<T, E>(
         &self,
-        nx: usize,
-        rows: core::ops::Range<i64>,
+        x: &[[f64; 2]],
         equations: E,
         t_end: f64,
         mut observe: impl FnMut(u64, f64, &Particles<T, 2>),
@@ -361,7 +428,7 @@ impl WallReflection2d {
         T: Real,
         E: AcousticEquations<T, 2>,
     {
-        let x = lattice::<T>(nx, rows, self.dx);
+        let x: Vec<[T; 2]> = x.iter().map(|p| [T::of(p[0]), T::of(p[1])]).collect();
         let n = x.len();
         let (x0, dir) = (self.start(), self.direction());
         let k = 2.0 * core::f64::consts::PI / self.wavelength;
@@ -408,7 +475,14 @@ impl WallReflection2d {
     pub fn run<T: Real>(&self) -> Result<WallReflectionOutcome> {
         self.validate()?;
         let (nx, ny) = self.cells();
-        let n_wall = nx * ny;
+        let (lx, ly) = (nx as f64 * self.dx, ny as f64 * self.dx);
+        let alpha = self.lattice_angle_deg.to_radians();
+        // The free run has the lattice points on the wall's line too (the wall run cannot:
+        // a particle on the wall would coincide with its image).
+        let (below, below_index) = lattice(alpha, self.dx, lx, (-ly, 0.0), true);
+        let (above, above_index) = lattice(alpha, self.dx, lx, (0.0, ly), false);
+        let n_below = below.len();
+        let free_x: Vec<[f64; 2]> = below.iter().chain(&above).copied().collect();
         let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
             .with_linearisation(Linearisation::Strict);
         let c0_squared = self.c0 * self.c0;
@@ -426,24 +500,19 @@ impl WallReflection2d {
         // The free run: the fluid continued below the wall, no wall.
         let mut free_above: Vec<(u64, Vec<f64>)> = Vec::new();
         let mut free_start = 0.0;
-        let (_, free_end) = self.run_lattice::<T, _>(
-            nx,
-            -(ny as i64)..ny as i64,
-            linear,
-            t_end,
-            |step, t, particles| {
+        let (_, free_end) =
+            self.run_lattice::<T, _>(&free_x, linear, t_end, |step, t, particles| {
                 if step == 0 {
                     free_start = particles.drho().iter().map(|&d| pressure(d).powi(2)).sum();
                 }
                 if sampled(step, t) {
-                    let p: Vec<f64> = particles.drho()[n_wall..]
+                    let p: Vec<f64> = particles.drho()[n_below..]
                         .iter()
                         .map(|&d| pressure(d))
                         .collect();
                     free_above.push((step, p));
                 }
-            },
-        )?;
+            })?;
 
         // The wall run: the incident packet on its way in, and the reflected wave
         // R = p_wall - p_free above the wall on its way out, each followed by a window
@@ -455,9 +524,9 @@ impl WallReflection2d {
         let mut snapshots: Vec<WallReflectionSnapshot> = Vec::new();
         let (mut incident, mut reflected) = (Vec::new(), Vec::new());
         let mut next_free = 0;
+        let n_wall = above.len();
         let (stats, p_wall_end) = self.run_lattice::<T, _>(
-            nx,
-            0..ny as i64,
+            &above,
             MirrorWalls::new(linear, vec![wall]),
             t_end,
             |step, t, particles| {
@@ -510,34 +579,70 @@ impl WallReflection2d {
         let angle_measured_deg = vr[0].atan2(vr[1]).to_degrees();
         let angle_lattice_deg = v_lattice[0].atan2(-v_lattice[1]).to_degrees();
 
-        // Amplitude at the end: R against the mirrored free field M.
-        let (mut rm, mut mm, mut fm, mut above) = (0.0, 0.0, 0.0, 0.0);
-        for j in 0..ny {
-            for i in 0..nx {
-                let w = j * nx + i;
-                let f_here = free_end[n_wall + w];
-                let f_mirror = free_end[(ny - 1 - j) * nx + i];
-                rm += (p_wall_end[w] - f_here) * f_mirror;
+        // Amplitude at the end: R against the mirrored free field M, interpolated from
+        // the free run's lattice at the mirror point (Catmull-Rom in lattice
+        // coordinates: the lattice value itself when the lattice is aligned with the wall).
+        let free_at: std::collections::HashMap<(i64, i64), usize> = below_index
+            .iter()
+            .chain(&above_index)
+            .enumerate()
+            .map(|(n, &ij)| (ij, n))
+            .collect();
+        let mirror = |x: &[f64; 2]| -> Option<f64> {
+            let q = rotate([x[0], -x[1]], -alpha);
+            let (xi, eta) = (q[0] / self.dx - 0.5, q[1] / self.dx - 0.5);
+            let (ri, rj) = (xi.round(), eta.round());
+            if (xi - ri).abs() < 1e-9 && (eta - rj).abs() < 1e-9 {
+                // On a lattice point (always, when the lattice is aligned with the wall).
+                return free_at.get(&(ri as i64, rj as i64)).map(|&n| free_end[n]);
+            }
+            let (i0, j0) = (xi.floor() as i64, eta.floor() as i64);
+            let (wx, wy) = (catmull_rom(xi - i0 as f64), catmull_rom(eta - j0 as f64));
+            let mut value = 0.0;
+            for (b, wb) in wy.iter().enumerate() {
+                for (a, wa) in wx.iter().enumerate() {
+                    let key = (i0 - 1 + a as i64, j0 - 1 + b as i64);
+                    value += wa * wb * free_end[*free_at.get(&key)?];
+                }
+            }
+            Some(value)
+        };
+        let mut pairs = Vec::with_capacity(above.len());
+        let (mut rm, mut mm, mut fm, mut above_energy) = (0.0, 0.0, 0.0, 0.0);
+        for (w, xw) in above.iter().enumerate() {
+            let f_here = free_end[n_below + w];
+            above_energy += f_here * f_here;
+            if let Some(f_mirror) = mirror(xw) {
+                let reflected = p_wall_end[w] - f_here;
+                rm += reflected * f_mirror;
                 mm += f_mirror * f_mirror;
                 fm += f_here * f_mirror;
-                above += f_here * f_here;
+                pairs.push((reflected, f_mirror));
             }
         }
+        let r_measured = rm / mm;
+        let scattered = (pairs
+            .iter()
+            .map(|(r, m)| (r - r_measured * m).powi(2))
+            .sum::<f64>()
+            / (r_measured * r_measured * mm))
+            .sqrt();
         let travel_peak = free_end.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let free_field = (-(ny as i64)..ny as i64)
-            .flat_map(|row| (0..nx).map(move |i| (i, row)))
+        let free_field = free_x
+            .iter()
             .zip(&free_end)
-            .map(|((i, row), &p)| ((i as f64 + 0.5) * self.dx, (row as f64 + 0.5) * self.dx, p))
+            .map(|(x, &p)| (x[0], x[1], p))
             .collect();
         Ok(WallReflectionOutcome {
             angle_measured_deg,
             angle_incident_deg,
             angle_exact_deg: self.angle_deg,
             angle_lattice_deg,
-            r_measured: rm / mm,
+            r_measured,
+            scattered,
             r_exact: 1.0,
             r_free: fm / mm,
-            trailing_free: (above / free_start).sqrt(),
+            trailing_free: (above_energy / free_start).sqrt(),
             travel_decay: travel_peak / self.amplitude.abs(),
             group_speed_ratio: vr[0].hypot(vr[1]) / self.c0,
             group_speed_lattice: group_speed / self.c0,
@@ -545,11 +650,11 @@ impl WallReflection2d {
             t_end,
             incident,
             reflected,
-            x: lattice::<f64>(nx, 0..ny as i64, self.dx),
+            x: above,
             dx: self.dx,
             snapshots,
             free_end: free_field,
-            particles: 3 * n_wall,
+            particles: free_x.len() + n_wall,
             stats,
         })
     }
