@@ -98,6 +98,7 @@ pub use pulse::GaussianPulse;
 pub use ramped_tone::RampedTone;
 pub use scalar::Real;
 pub use scene::{LatticeScene, Pipe1d, PipeSimulation, Region, SceneParts};
+pub use scene::{PlaneWave2d, WallReflection2d};
 pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use spherical_wave::SphericalWave;

@@ -35,3 +35,13 @@ pub use lattice::{
     WallSet, Walls, DEFAULT_MAX_PARTICLES, WALL_CLEARANCE,
 };
 pub use region::Region;
+mod wall_reflection_2d;
+
+pub use wall_reflection_2d::{
+    WallReflection2d, WallReflectionCentroid, WallReflectionOutcome, WallReflectionSnapshot,
+    WALL_REFLECTION_MAX_PARTICLES,
+};
+
+mod plane_wave_2d;
+
+pub use plane_wave_2d::{PlaneWave2d, PlaneWave2dOutcome};
