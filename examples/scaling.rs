@@ -19,8 +19,9 @@ mod common;
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    AllPairs, CellList, LinearAcoustics, NeighborSearch, NoSource, Particles, Pipe1d, PlaneWave,
-    Role, SimulationBuilder, Trim,
+    AcousticEquations, AllPairs, CellList, CubicSpline, GradientStorage, LinearAcoustics,
+    NeighborList, NeighborSearch, NoSource, Open, PairContext, PairList, Particles, Pipe1d,
+    PlaneWave, Role, SimulationBuilder, Trim,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -45,9 +46,20 @@ struct Args {
     /// Repeats of each Table 1 run (the best wall time is reported).
     #[arg(long, default_value_t = 7)]
     repeats: usize,
+    /// Smallest number of particles of the scaling runs.
+    #[arg(long, default_value_t = 1_000)]
+    min_n: usize,
     /// Skip the Table 1 section.
     #[arg(long)]
     no_table1: bool,
+    /// Skip the whole-step scaling runs (with `--rates`: only the rate comparison).
+    #[arg(long)]
+    no_steps: bool,
+    /// Also compare the rate loops with stored gradients and with gradients evaluated
+    /// on the fly (one gradient update and both rates, and both rates alone), per D
+    /// and N, interleaved, best of `--repeats`.
+    #[arg(long)]
+    rates: bool,
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
@@ -124,15 +136,120 @@ where
     }
 }
 
-fn sizes(max_n: usize) -> Vec<usize> {
+fn sizes(min_n: usize, max_n: usize) -> Vec<usize> {
     [1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000]
         .into_iter()
-        .filter(|&n| n <= max_n)
+        .filter(|&n| n >= min_n && n <= max_n)
         .collect()
 }
 
+/// Serial builds time with the thread's CPU time (preemption by other jobs on the
+/// shared machine is not counted; their cache and memory traffic still is), parallel
+/// builds with the wall clock.
+enum Clock {
+    Cpu(cpu_time::ThreadTime),
+    Wall(Instant),
+}
+
+impl Clock {
+    fn now() -> Self {
+        if cfg!(feature = "parallel") {
+            Clock::Wall(Instant::now())
+        } else {
+            Clock::Cpu(cpu_time::ThreadTime::now())
+        }
+    }
+
+    fn seconds(&self) -> f64 {
+        match self {
+            Clock::Cpu(t) => t.elapsed().as_secs_f64(),
+            Clock::Wall(t) => t.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// One line of the rate comparison: ns per pair of one gradient update plus both rates
+/// (moving particles) and of both rates alone (particles at rest), with stored
+/// gradients and with gradients evaluated in the rate loops.
+fn compare_rates<const D: usize>(n: usize, repeats: usize) {
+    let dx = 0.01;
+    let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
+    let mut particles = lattice::<D>(n, dx);
+    {
+        // Some velocity, so that the density rate is not trivially zero.
+        let f = particles.fields_mut();
+        for (m, u) in f.u.iter_mut().enumerate() {
+            u[0] = 1e-3 * ((m % 17) as f64 - 8.0);
+        }
+    }
+    let eq = LinearAcoustics::new(1.0, 340.0).expect("valid equations");
+    let mut full = NeighborList::new();
+    CellList::new().find(particles.x(), 2.0 * h * 1.05, &mut full);
+    let lists: Vec<PairList<f64, D>> = [GradientStorage::Stored, GradientStorage::OnTheFly]
+        .into_iter()
+        .map(|storage| {
+            let mut pairs = PairList::with_storage(storage);
+            pairs.build(&full, particles.role());
+            pairs
+        })
+        .collect();
+    let len = particles.len();
+    let mut scratch = Vec::new();
+    let mut drho_rate = vec![0.0; len];
+    let mut u_rate = vec![[0.0; D]; len];
+    let reps = ((2e7 / (lists[0].pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
+    let mut best = [[f64::INFINITY; 2]; 2];
+    let mut check = [0.0; 2];
+    for _ in 0..repeats.max(1) {
+        for (v, pairs) in lists.iter().enumerate() {
+            let mut pairs = pairs.clone();
+            for (moving, best) in best[v].iter_mut().enumerate() {
+                let moving = moving == 0;
+                pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+                let start = Clock::now();
+                for _ in 0..reps {
+                    if moving {
+                        pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+                    }
+                    let context = PairContext {
+                        kernel: &CubicSpline,
+                        h,
+                        neighbors: &full,
+                        pairs: &pairs,
+                    };
+                    eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut u_rate);
+                    eq.density_rate_pairs(&context, &particles, &mut scratch, &mut drho_rate);
+                }
+                let t = start.seconds() / reps as f64;
+                *best = best.min(t);
+                check[v] = drho_rate.iter().map(|r| r.abs()).sum::<f64>()
+                    + u_rate.iter().flatten().map(|r| r.abs()).sum::<f64>();
+            }
+        }
+    }
+    let per_pair = |t: f64| t / lists[0].pair_count().max(1) as f64 * 1e9;
+    println!(
+        "rates D={D} N={len:>8} pairs={:>9} stored_bytes={:>10} moving_stored_ns_per_pair={:.3} \
+         moving_fly_ns_per_pair={:.3} static_stored_ns_per_pair={:.3} static_fly_ns_per_pair={:.3} \
+         same_rates={}",
+        lists[0].pair_count(),
+        lists[0].pair_count() * D * 8,
+        per_pair(best[0][0]),
+        per_pair(best[1][0]),
+        per_pair(best[0][1]),
+        per_pair(best[1][1]),
+        check[0] == check[1],
+    );
+}
+
+fn run_rates<const D: usize>(args: &Args) {
+    for n in sizes(args.min_n, args.max_n) {
+        compare_rates::<D>(n, args.repeats);
+    }
+}
+
 fn run_dim<const D: usize>(args: &Args, rows: &mut Vec<Row>) {
-    for n in sizes(args.max_n) {
+    for n in sizes(args.min_n, args.max_n) {
         let row = measure::<D, _>(CellList::new(), "cell", n, args.seconds);
         report(&row);
         rows.push(row);
@@ -338,8 +455,21 @@ fn main() -> ExitCode {
     } else {
         1
     };
+    if args.rates {
+        for &dim in &args.dims {
+            match dim {
+                1 => run_rates::<1>(&args),
+                2 => run_rates::<2>(&args),
+                3 => run_rates::<3>(&args),
+                _ => {}
+            }
+        }
+    }
     let mut rows = Vec::new();
     for &dim in &args.dims {
+        if args.no_steps {
+            break;
+        }
         match dim {
             1 => run_dim::<1>(&args, &mut rows),
             2 => run_dim::<2>(&args, &mut rows),

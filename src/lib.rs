@@ -82,6 +82,7 @@ pub use metrics::ErrorNorms;
 pub use neighbor::{
     AllPairs, CellList, Domain, NeighborList, NeighborSearch, Open, PairList, PeriodicBox,
 };
+pub use neighbor::{GradientStorage, AUTO_STORED_MAX_BYTES};
 pub use particles::{FieldsMut, Particles, Role};
 pub use probe::Probes;
 pub use pulse::GaussianPulse;

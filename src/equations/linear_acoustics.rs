@@ -3,9 +3,40 @@
 use super::{AcousticEquations, PairContext};
 use crate::error::{positive, Result};
 use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
+use crate::neighbor::{gradient, Domain, NeighborList, Open};
 use crate::particles::{Particles, Role};
 use crate::scalar::{dot, sub, Real};
+
+/// Binds `$g` to the gradient source of `$pairs` (stored, or evaluated in open space or
+/// in the list's periodic box) and evaluates `$body` with it.
+macro_rules! with_gradients {
+    ($pairs:expr, $kernel:expr, $h:expr, $x:expr, $g:ident => $body:expr) => {{
+        if $pairs.gradients_stored() {
+            let $g = &StoredGradients($pairs.gradients());
+            $body
+        } else if let Some(domain) = $pairs.periodic_box() {
+            let $g = &LiveGradients {
+                kernel: $kernel,
+                h: $h,
+                domain,
+                x: $x,
+                firsts: $pairs.firsts(),
+                indices: $pairs.indices(),
+            };
+            $body
+        } else {
+            let $g = &LiveGradients {
+                kernel: $kernel,
+                h: $h,
+                domain: &Open,
+                x: $x,
+                firsts: $pairs.firsts(),
+                indices: $pairs.indices(),
+            };
+            $body
+        }
+    }};
+}
 
 /// Which density factors the discrete equations keep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -202,7 +233,9 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
     /// Once per pair: with $s_{ij} = \mathbf u_{ij} \cdot \nabla_i W_{ij} = s_{ji}$, row `i`
     /// gains $(m_j/\rho_j) s_{ij}$ and row `j` gains $(m_i/\rho_i) s_{ij}$. Rows receive
     /// their terms in ascending `j`, as in the full-row loop, so the sums round the same
-    /// way.
+    /// way. The gradients come from the pair list, or are evaluated here when the list
+    /// does not store them ([`GradientStorage`](crate::GradientStorage)): the same
+    /// values either way.
     fn density_rate_pairs<K: Kernel<T, D>>(
         &self,
         context: &PairContext<'_, T, D, K>,
@@ -210,7 +243,8 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         scratch: &mut Vec<T>,
         out: &mut [T],
     ) -> u64 {
-        let (u, drho, mass, role) = (
+        let (x, u, drho, mass, role) = (
+            particles.x(),
             particles.u(),
             particles.drho(),
             particles.mass(),
@@ -223,44 +257,21 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        let (kernel, h) = (context.kernel, context.h);
         #[cfg(feature = "parallel")]
         if use_parallel(pairs.pair_count()) {
-            parallel::density_rate(self, particles, pairs, scratch, out);
+            with_gradients!(pairs, kernel, h, x, g => {
+                parallel::density_rate(self, g, particles, pairs, scratch, out)
+            });
             return pairs.fluid_entries();
         }
         let volume = &scratch[..n];
         out.fill(T::zero());
-        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
-        let mut e = 0;
-        for i in 0..n {
-            let end = offsets[i + 1];
-            if e == end {
-                continue;
-            }
-            let (ui, vi) = (u[i], volume[i]);
-            let mut sum_i = out[i];
-            while e < end {
-                // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
-                // `PairList::build` guarantees every index is `< pairs.len() == n`, the
-                // length of `u`, `volume` and `out`.
-                let (j, grad, uj, vj) = unsafe {
-                    let j = *indices.get_unchecked(e) as usize;
-                    (
-                        j,
-                        grads.get_unchecked(e),
-                        u.get_unchecked(j),
-                        *volume.get_unchecked(j),
-                    )
-                };
-                let s = dot_nonzero(&sub(&ui, uj), grad);
-                sum_i = sum_i + vj * s;
-                // SAFETY: as above, `j < n`.
-                let out_j = unsafe { out.get_unchecked_mut(j) };
-                *out_j = *out_j + vi * s;
-                e += 1;
-            }
-            out[i] = sum_i;
-        }
+        // SAFETY: `PairList::build` guarantees every stored index is `< pairs.len() == n`,
+        // the length of `x`, `u`, `volume` and `out`; the offsets end at `indices.len()`.
+        with_gradients!(pairs, kernel, h, x, g => unsafe {
+            density_dispatch(g, pairs.offsets(), pairs.indices(), u, volume, out)
+        });
         let tiny = flush_threshold::<T>();
         for k in 0..n {
             let rate = self.density(drho[k]) * out[k];
@@ -282,7 +293,12 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         scratch: &mut Vec<T>,
         out: &mut [[T; D]],
     ) -> u64 {
-        let (drho, mass, role) = (particles.drho(), particles.mass(), particles.role());
+        let (x, drho, mass, role) = (
+            particles.x(),
+            particles.drho(),
+            particles.mass(),
+            particles.role(),
+        );
         let n = particles.len();
         // p_k / rho_k^2 of every particle.
         scratch.clear();
@@ -293,47 +309,20 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
+        let (kernel, h) = (context.kernel, context.h);
         #[cfg(feature = "parallel")]
         if use_parallel(pairs.pair_count()) {
-            parallel::velocity_rate(particles, pairs, scratch, out);
+            with_gradients!(pairs, kernel, h, x, g => {
+                parallel::velocity_rate(g, particles, pairs, scratch, out)
+            });
             return pairs.fluid_entries();
         }
         let p_over_rho2 = &scratch[..n];
         out.fill([T::zero(); D]);
-        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
-        let mut e = 0;
-        for i in 0..n {
-            let end = offsets[i + 1];
-            if e == end {
-                continue;
-            }
-            let (pi, mi) = (p_over_rho2[i], mass[i]);
-            let mut acc_i = out[i];
-            while e < end {
-                // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
-                // `PairList::build` guarantees every index is `< pairs.len() == n`, the
-                // length of `p_over_rho2`, `mass` and `out`.
-                let (j, grad, pj, mj) = unsafe {
-                    let j = *indices.get_unchecked(e) as usize;
-                    (
-                        j,
-                        grads.get_unchecked(e),
-                        *p_over_rho2.get_unchecked(j),
-                        *mass.get_unchecked(j),
-                    )
-                };
-                let factor_i = mj * (pi + pj);
-                let factor_j = mi * (pj + pi);
-                // SAFETY: as above, `j < n`.
-                let out_j = unsafe { out.get_unchecked_mut(j) };
-                for k in 0..D {
-                    acc_i[k] = acc_i[k] - factor_i * grad[k];
-                    out_j[k] = out_j[k] + factor_j * grad[k];
-                }
-                e += 1;
-            }
-            out[i] = acc_i;
-        }
+        // SAFETY: as in `density_rate_pairs`; `mass` has `n` entries too.
+        with_gradients!(pairs, kernel, h, x, g => unsafe {
+            velocity_dispatch(g, pairs.offsets(), pairs.indices(), p_over_rho2, mass, out)
+        });
         let tiny = flush_threshold::<T>();
         for k in 0..n {
             if role[k] != Role::Fluid {
@@ -348,6 +337,283 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         }
         pairs.fluid_entries()
     }
+}
+
+/// Pairs whose gradients the loops evaluate together when they are not stored: the
+/// separations of a block are gathered first, then the kernel runs over the block as
+/// one contiguous (vectorisable) loop, and the scatter reads the block from L1.
+const BLOCK: usize = 256;
+
+/// Where the pair loops take $\nabla_i W_{ij}$ from.
+trait Gradients<T: Real, const D: usize>: Sync {
+    /// Pairs per block.
+    const BLOCK: usize;
+
+    /// The gradients of pairs `e0..e1` (`e1 - e0 <= Self::BLOCK`), from the list or
+    /// written into `buf`.
+    ///
+    /// # Safety
+    /// `e0..e1` lies within the pair list, whose indices are all below the number of
+    /// positions.
+    unsafe fn block<'s>(&'s self, e0: usize, e1: usize, buf: &'s mut Scratch<T, D>)
+        -> &'s [[T; D]];
+}
+
+/// Block buffers of [`LiveGradients`]: separations, then gradients.
+struct Scratch<T, const D: usize> {
+    xij: [[T; D]; BLOCK],
+    grad: [[T; D]; BLOCK],
+}
+
+impl<T: Real, const D: usize> Scratch<T, D> {
+    fn new() -> Self {
+        Self {
+            xij: [[T::zero(); D]; BLOCK],
+            grad: [[T::zero(); D]; BLOCK],
+        }
+    }
+}
+
+/// Gradients stored in the pair list.
+struct StoredGradients<'a, T, const D: usize>(&'a [[T; D]]);
+
+impl<T: Real, const D: usize> Gradients<T, D> for StoredGradients<'_, T, D> {
+    const BLOCK: usize = usize::MAX;
+
+    #[inline(always)]
+    unsafe fn block<'s>(
+        &'s self,
+        e0: usize,
+        e1: usize,
+        _buf: &'s mut Scratch<T, D>,
+    ) -> &'s [[T; D]] {
+        // SAFETY: the caller keeps the range within the list.
+        unsafe { self.0.get_unchecked(e0..e1) }
+    }
+}
+
+/// Gradients evaluated from the positions, in a domain.
+struct LiveGradients<'a, T, const D: usize, K, B> {
+    kernel: &'a K,
+    h: T,
+    domain: &'a B,
+    x: &'a [[T; D]],
+    firsts: &'a [u32],
+    indices: &'a [u32],
+}
+
+impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
+    for LiveGradients<'_, T, D, K, B>
+{
+    const BLOCK: usize = BLOCK;
+
+    #[inline(always)]
+    unsafe fn block<'s>(
+        &'s self,
+        e0: usize,
+        e1: usize,
+        buf: &'s mut Scratch<T, D>,
+    ) -> &'s [[T; D]] {
+        let len = e1 - e0;
+        // SAFETY: the caller keeps `e0..e1` within the list and its indices in bounds.
+        let (firsts, indices) = unsafe {
+            (
+                self.firsts.get_unchecked(e0..e1),
+                self.indices.get_unchecked(e0..e1),
+            )
+        };
+        let xij = &mut buf.xij[..len];
+        for ((d, &i), &j) in xij.iter_mut().zip(firsts).zip(indices) {
+            // SAFETY: as above.
+            let (xi, xj) = unsafe {
+                (
+                    self.x.get_unchecked(i as usize),
+                    self.x.get_unchecked(j as usize),
+                )
+            };
+            *d = self.domain.xij(xi, xj);
+        }
+        let grad = &mut buf.grad[..len];
+        for (g, d) in grad.iter_mut().zip(&buf.xij[..len]) {
+            *g = gradient(self.kernel, *d, self.h);
+        }
+        grad
+    }
+}
+
+/// The serial density scatter: `out[i] += sum_j v_j s_ij`, `out[j] += v_i s_ij`.
+///
+/// # Safety
+/// Every index in `indices` is `< out.len()`, which is the length of `u`, `volume` and
+/// the positions of `g`; `offsets` has `out.len() + 1` entries ending at most at
+/// `indices.len()`.
+#[inline(always)]
+unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
+    g: &G,
+    offsets: &[usize],
+    indices: &[u32],
+    u: &[[T; D]],
+    volume: &[T],
+    out: &mut [T],
+) {
+    let mut buf = Scratch::new();
+    let total = offsets[out.len()];
+    let (mut e, mut e0, mut e1) = (0, 0, 0);
+    let mut grads: &[[T; D]] = &[];
+    for i in 0..out.len() {
+        let end = offsets[i + 1];
+        if e == end {
+            continue;
+        }
+        let (ui, vi) = (u[i], volume[i]);
+        let mut sum_i = out[i];
+        while e < end {
+            if e == e1 {
+                e0 = e;
+                e1 = total.min(e0.saturating_add(G::BLOCK));
+                // SAFETY: (all in this loop) as the function's contract.
+                grads = unsafe { g.block(e0, e1, &mut buf) };
+            }
+            let stop = end.min(e1);
+            let idx = unsafe { indices.get_unchecked(e..stop) };
+            let grad = unsafe { grads.get_unchecked(e - e0..stop - e0) };
+            for (&j, grad) in idx.iter().zip(grad) {
+                let j = j as usize;
+                let (uj, vj) = unsafe { (u.get_unchecked(j), *volume.get_unchecked(j)) };
+                let s = dot_nonzero(&sub(&ui, uj), grad);
+                sum_i = sum_i + vj * s;
+                let out_j = unsafe { out.get_unchecked_mut(j) };
+                *out_j = *out_j + vi * s;
+            }
+            e = stop;
+        }
+        out[i] = sum_i;
+    }
+}
+
+/// The serial velocity scatter: `out[i] -= m_j (P_i + P_j) grad`, `out[j] += m_i (P_j +
+/// P_i) grad` with `P = p / rho^2`.
+///
+/// # Safety
+/// As [`density_scatter`], with `p_over_rho2` and `mass` of `out.len()` entries.
+#[inline(always)]
+unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
+    g: &G,
+    offsets: &[usize],
+    indices: &[u32],
+    p_over_rho2: &[T],
+    mass: &[T],
+    out: &mut [[T; D]],
+) {
+    let mut buf = Scratch::new();
+    let total = offsets[out.len()];
+    let (mut e, mut e0, mut e1) = (0, 0, 0);
+    let mut grads: &[[T; D]] = &[];
+    for i in 0..out.len() {
+        let end = offsets[i + 1];
+        if e == end {
+            continue;
+        }
+        let (pi, mi) = (p_over_rho2[i], mass[i]);
+        let mut acc_i = out[i];
+        while e < end {
+            if e == e1 {
+                e0 = e;
+                e1 = total.min(e0.saturating_add(G::BLOCK));
+                // SAFETY: (all in this loop) as the function's contract.
+                grads = unsafe { g.block(e0, e1, &mut buf) };
+            }
+            let stop = end.min(e1);
+            let idx = unsafe { indices.get_unchecked(e..stop) };
+            let grad = unsafe { grads.get_unchecked(e - e0..stop - e0) };
+            for (&j, grad) in idx.iter().zip(grad) {
+                let j = j as usize;
+                let (pj, mj) = unsafe { (*p_over_rho2.get_unchecked(j), *mass.get_unchecked(j)) };
+                let factor_i = mj * (pi + pj);
+                let factor_j = mi * (pj + pi);
+                let out_j = unsafe { out.get_unchecked_mut(j) };
+                for k in 0..D {
+                    acc_i[k] = acc_i[k] - factor_i * grad[k];
+                    out_j[k] = out_j[k] + factor_j * grad[k];
+                }
+            }
+            e = stop;
+        }
+        out[i] = acc_i;
+    }
+}
+
+/// [`density_scatter`], through a copy compiled for AVX2 where the CPU has it (bitwise
+/// the same: no reassociation, no fused multiply-add).
+///
+/// # Safety
+/// As [`density_scatter`].
+unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
+    g: &G,
+    offsets: &[usize],
+    indices: &[u32],
+    u: &[[T; D]],
+    volume: &[T],
+    out: &mut [T],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
+            g: &G,
+            offsets: &[usize],
+            indices: &[u32],
+            u: &[[T; D]],
+            volume: &[T],
+            out: &mut [T],
+        ) {
+            // SAFETY: forwarded.
+            unsafe { density_scatter(g, offsets, indices, u, volume, out) }
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2; the rest is forwarded.
+            unsafe { avx2(g, offsets, indices, u, volume, out) };
+            return;
+        }
+    }
+    // SAFETY: forwarded.
+    unsafe { density_scatter(g, offsets, indices, u, volume, out) }
+}
+
+/// [`velocity_scatter`], through a copy compiled for AVX2 where the CPU has it.
+///
+/// # Safety
+/// As [`velocity_scatter`].
+unsafe fn velocity_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
+    g: &G,
+    offsets: &[usize],
+    indices: &[u32],
+    p_over_rho2: &[T],
+    mass: &[T],
+    out: &mut [[T; D]],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
+            g: &G,
+            offsets: &[usize],
+            indices: &[u32],
+            p_over_rho2: &[T],
+            mass: &[T],
+            out: &mut [[T; D]],
+        ) {
+            // SAFETY: forwarded.
+            unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, out) }
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2; the rest is forwarded.
+            unsafe { avx2(g, offsets, indices, p_over_rho2, mass, out) };
+            return;
+        }
+    }
+    // SAFETY: forwarded.
+    unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, out) }
 }
 
 #[cfg(all(test, feature = "parallel"))]
@@ -378,14 +644,15 @@ fn use_parallel(pair_count: usize) -> bool {
 /// loop only by where the sums are split (round-off).
 #[cfg(feature = "parallel")]
 mod parallel {
-    use super::{dot_nonzero, flush_threshold, LinearAcoustics};
+    use super::{dot_nonzero, flush_threshold, Gradients, LinearAcoustics, Scratch};
     use crate::neighbor::PairList;
     use crate::particles::{Particles, Role};
     use crate::scalar::{sub, Real};
     use rayon::prelude::*;
 
-    pub(super) fn density_rate<T: Real, const D: usize>(
+    pub(super) fn density_rate<T: Real, const D: usize, G: Gradients<T, D>>(
         eq: &LinearAcoustics<T>,
+        g: &G,
         particles: &Particles<T, D>,
         pairs: &PairList<T, D>,
         scratch: &mut Vec<T>,
@@ -393,7 +660,7 @@ mod parallel {
     ) {
         let n = particles.len();
         let (u, drho, role) = (particles.u(), particles.drho(), particles.role());
-        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let (offsets, indices) = (pairs.offsets(), pairs.indices());
         let b = pairs.block_rows();
         // [m/rho of every particle | overflow of every block into the next]
         scratch.resize(2 * n, T::zero());
@@ -404,25 +671,11 @@ mod parallel {
             .enumerate()
             .for_each(|(block, (own, next))| {
                 let r0 = block * b;
-                let r1 = r0 + own.len();
                 own.fill(T::zero());
                 next.fill(T::zero());
-                for i in r0..r1 {
-                    let (ui, vi) = (u[i], volume[i]);
-                    let mut sum_i = own[i - r0];
-                    for e in offsets[i]..offsets[i + 1] {
-                        let j = indices[e] as usize;
-                        let s = dot_nonzero(&sub(&ui, &u[j]), &grads[e]);
-                        sum_i = sum_i + volume[j] * s;
-                        let slot = if j < r1 {
-                            &mut own[j - r0]
-                        } else {
-                            &mut next[j - r1]
-                        };
-                        *slot = *slot + vi * s;
-                    }
-                    own[i - r0] = sum_i;
-                }
+                // SAFETY: `PairList::build` keeps every index `< n`, the length of the
+                // positions of `g`, of `u` and of `volume`.
+                unsafe { density_block_dispatch(g, offsets, indices, u, volume, r0, own, next) };
             });
         let overflow = &*overflow;
         let tiny = flush_threshold::<T>();
@@ -444,7 +697,8 @@ mod parallel {
         });
     }
 
-    pub(super) fn velocity_rate<T: Real, const D: usize>(
+    pub(super) fn velocity_rate<T: Real, const D: usize, G: Gradients<T, D>>(
+        g: &G,
         particles: &Particles<T, D>,
         pairs: &PairList<T, D>,
         scratch: &mut Vec<T>,
@@ -452,7 +706,7 @@ mod parallel {
     ) {
         let n = particles.len();
         let (mass, role) = (particles.mass(), particles.role());
-        let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+        let (offsets, indices) = (pairs.offsets(), pairs.indices());
         let b = pairs.block_rows();
         // [p/rho^2 of every particle | overflow (D per row) of every block into the next]
         scratch.resize(n + n * D, T::zero());
@@ -463,35 +717,12 @@ mod parallel {
             .enumerate()
             .for_each(|(block, (own, next))| {
                 let r0 = block * b;
-                let r1 = r0 + own.len();
                 own.fill([T::zero(); D]);
                 next.fill(T::zero());
-                for i in r0..r1 {
-                    let (pi, mi) = (p_over_rho2[i], mass[i]);
-                    let mut acc_i = own[i - r0];
-                    for e in offsets[i]..offsets[i + 1] {
-                        let j = indices[e] as usize;
-                        let grad = &grads[e];
-                        let pj = p_over_rho2[j];
-                        let factor_i = mass[j] * (pi + pj);
-                        let factor_j = mi * (pj + pi);
-                        for k in 0..D {
-                            acc_i[k] = acc_i[k] - factor_i * grad[k];
-                        }
-                        if j < r1 {
-                            let out_j = &mut own[j - r0];
-                            for k in 0..D {
-                                out_j[k] = out_j[k] + factor_j * grad[k];
-                            }
-                        } else {
-                            let base = (j - r1) * D;
-                            for k in 0..D {
-                                next[base + k] = next[base + k] + factor_j * grad[k];
-                            }
-                        }
-                    }
-                    own[i - r0] = acc_i;
-                }
+                // SAFETY: as in `density_rate`, for `p_over_rho2` and `mass`.
+                unsafe {
+                    velocity_block_dispatch(g, offsets, indices, p_over_rho2, mass, r0, own, next)
+                };
             });
         let overflow = &*overflow;
         let tiny = flush_threshold::<T>();
@@ -515,6 +746,204 @@ mod parallel {
                 }
             }
         });
+    }
+
+    /// One block of rows `r0..r0 + own.len()` of the density scatter: into its own rows
+    /// and the `next` block's overflow.
+    ///
+    /// # Safety
+    /// Every index of the list is below the length of `u`, `volume` and the positions.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn density_block<T: Real, const D: usize, G: Gradients<T, D>>(
+        g: &G,
+        offsets: &[usize],
+        indices: &[u32],
+        u: &[[T; D]],
+        volume: &[T],
+        r0: usize,
+        own: &mut [T],
+        next: &mut [T],
+    ) {
+        let r1 = r0 + own.len();
+        let mut buf = Scratch::new();
+        let total = offsets[r1];
+        let (mut e, mut e0, mut e1) = (offsets[r0], 0, offsets[r0]);
+        let mut grads: &[[T; D]] = &[];
+        for i in r0..r1 {
+            let (ui, vi) = (u[i], volume[i]);
+            let mut sum_i = own[i - r0];
+            let end = offsets[i + 1];
+            while e < end {
+                if e == e1 {
+                    e0 = e;
+                    e1 = total.min(e0.saturating_add(G::BLOCK));
+                    // SAFETY: `PairList::build` keeps every index `< n`, the
+                    // length of the positions; `e0..e1` is within the list.
+                    grads = unsafe { g.block(e0, e1, &mut buf) };
+                }
+                let stop = end.min(e1);
+                let idx = &indices[e..stop];
+                for (&j, grad) in idx.iter().zip(&grads[e - e0..stop - e0]) {
+                    let j = j as usize;
+                    let s = dot_nonzero(&sub(&ui, &u[j]), grad);
+                    sum_i = sum_i + volume[j] * s;
+                    let slot = if j < r1 {
+                        &mut own[j - r0]
+                    } else {
+                        &mut next[j - r1]
+                    };
+                    *slot = *slot + vi * s;
+                }
+                e = stop;
+            }
+            own[i - r0] = sum_i;
+        }
+    }
+
+    /// [`density_block`] through a copy compiled for AVX2 where the CPU has it.
+    ///
+    /// # Safety
+    /// As [`density_block`].
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn density_block_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
+        g: &G,
+        offsets: &[usize],
+        indices: &[u32],
+        u: &[[T; D]],
+        volume: &[T],
+        r0: usize,
+        own: &mut [T],
+        next: &mut [T],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
+                g: &G,
+                offsets: &[usize],
+                indices: &[u32],
+                u: &[[T; D]],
+                volume: &[T],
+                r0: usize,
+                own: &mut [T],
+                next: &mut [T],
+            ) {
+                // SAFETY: forwarded.
+                unsafe { density_block(g, offsets, indices, u, volume, r0, own, next) }
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2; the rest is forwarded.
+                unsafe { avx2(g, offsets, indices, u, volume, r0, own, next) };
+                return;
+            }
+        }
+        // SAFETY: forwarded.
+        unsafe { density_block(g, offsets, indices, u, volume, r0, own, next) }
+    }
+
+    /// One block of rows of the velocity scatter; see [`density_block`].
+    ///
+    /// # Safety
+    /// Every index of the list is below the length of `p_over_rho2`, `mass` and the
+    /// positions.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn velocity_block<T: Real, const D: usize, G: Gradients<T, D>>(
+        g: &G,
+        offsets: &[usize],
+        indices: &[u32],
+        p_over_rho2: &[T],
+        mass: &[T],
+        r0: usize,
+        own: &mut [[T; D]],
+        next: &mut [T],
+    ) {
+        let r1 = r0 + own.len();
+        let mut buf = Scratch::new();
+        let total = offsets[r1];
+        let (mut e, mut e0, mut e1) = (offsets[r0], 0, offsets[r0]);
+        let mut grads: &[[T; D]] = &[];
+        for i in r0..r1 {
+            let (pi, mi) = (p_over_rho2[i], mass[i]);
+            let mut acc_i = own[i - r0];
+            let end = offsets[i + 1];
+            while e < end {
+                if e == e1 {
+                    e0 = e;
+                    e1 = total.min(e0.saturating_add(G::BLOCK));
+                    // SAFETY: as in `density_rate`.
+                    grads = unsafe { g.block(e0, e1, &mut buf) };
+                }
+                let stop = end.min(e1);
+                let idx = &indices[e..stop];
+                for (&j, grad) in idx.iter().zip(&grads[e - e0..stop - e0]) {
+                    let j = j as usize;
+                    let pj = p_over_rho2[j];
+                    let factor_i = mass[j] * (pi + pj);
+                    let factor_j = mi * (pj + pi);
+                    for k in 0..D {
+                        acc_i[k] = acc_i[k] - factor_i * grad[k];
+                    }
+                    if j < r1 {
+                        let out_j = &mut own[j - r0];
+                        for k in 0..D {
+                            out_j[k] = out_j[k] + factor_j * grad[k];
+                        }
+                    } else {
+                        let base = (j - r1) * D;
+                        for k in 0..D {
+                            next[base + k] = next[base + k] + factor_j * grad[k];
+                        }
+                    }
+                }
+                e = stop;
+            }
+            own[i - r0] = acc_i;
+        }
+    }
+
+    /// [`velocity_block`] through a copy compiled for AVX2 where the CPU has it.
+    ///
+    /// # Safety
+    /// As [`velocity_block`].
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn velocity_block_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
+        g: &G,
+        offsets: &[usize],
+        indices: &[u32],
+        p_over_rho2: &[T],
+        mass: &[T],
+        r0: usize,
+        own: &mut [[T; D]],
+        next: &mut [T],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx2")]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
+                g: &G,
+                offsets: &[usize],
+                indices: &[u32],
+                p_over_rho2: &[T],
+                mass: &[T],
+                r0: usize,
+                own: &mut [[T; D]],
+                next: &mut [T],
+            ) {
+                // SAFETY: forwarded.
+                unsafe { velocity_block(g, offsets, indices, p_over_rho2, mass, r0, own, next) }
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2; the rest is forwarded.
+                unsafe { avx2(g, offsets, indices, p_over_rho2, mass, r0, own, next) };
+                return;
+            }
+        }
+        // SAFETY: forwarded.
+        unsafe { velocity_block(g, offsets, indices, p_over_rho2, mass, r0, own, next) }
     }
 }
 
@@ -611,7 +1040,7 @@ mod tests {
     #[cfg(feature = "parallel")]
     #[test]
     fn parallel_rates_are_bitwise_independent_of_the_thread_count() {
-        use crate::neighbor::CellList;
+        use crate::neighbor::{CellList, GradientStorage};
         let eq = LinearAcoustics::new(1.2, 340.0).unwrap();
         // A jittered lattice in row order (the parallel blocks need a spatial order).
         let random = scene::<2>(12_100, 3);
@@ -640,7 +1069,7 @@ mod tests {
         pairs.build(&full, particles.role());
         assert!(pairs.pair_count() >= crate::neighbor::PARALLEL_MIN_PAIRS);
         let n = particles.len();
-        let run = |threads: usize, serial: bool| {
+        let run_with = |threads: usize, serial: bool, storage| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -648,6 +1077,8 @@ mod tests {
             pool.install(|| {
                 FORCE_SERIAL.with(|f| f.set(serial));
                 let mut pairs = pairs.clone();
+                pairs.set_storage(storage);
+                pairs.build(&full, particles.role());
                 pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
                 let context = PairContext {
                     kernel: &CubicSpline,
@@ -663,11 +1094,21 @@ mod tests {
                 (a, b, pairs.gradients().to_vec())
             })
         };
-        let serial = run(1, true);
-        let one = run(1, false);
-        assert!(pairs.block_rows() * 2 < n, "several blocks");
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         let bits2 = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let run = |threads, serial| run_with(threads, serial, GradientStorage::Stored);
+        let serial = run(1, true);
+        let one = run(1, false);
+        // Gradients evaluated in the loops: the same bits, serial and on any thread count.
+        for threads in [1, 2, 3] {
+            let fly = run_with(threads, false, GradientStorage::OnTheFly);
+            assert_eq!(bits(&one.0), bits(&fly.0));
+            assert_eq!(bits2(&one.1), bits2(&fly.1));
+        }
+        let fly = run_with(1, true, GradientStorage::OnTheFly);
+        assert_eq!(bits(&serial.0), bits(&fly.0));
+        assert_eq!(bits2(&serial.1), bits2(&fly.1));
+        assert!(pairs.block_rows() * 2 < n, "several blocks");
         for threads in [2, 3] {
             let parallel = run(threads, false);
             assert_eq!(bits(&one.0), bits(&parallel.0));
@@ -699,6 +1140,92 @@ mod tests {
             .iter()
             .zip(&serial.0)
             .all(|(a, b)| (a - b).abs() <= 1e-13 * scale));
+    }
+
+    /// Rates from `storage` at positions `particles.x()` in `domain`.
+    fn pair_rates<const D: usize, B: crate::neighbor::Domain<f64, D>>(
+        storage: crate::neighbor::GradientStorage,
+        particles: &Particles<f64, D>,
+        full: &NeighborList,
+        h: f64,
+        domain: &B,
+    ) -> (Vec<u64>, Vec<u64>, bool) {
+        let eq = LinearAcoustics::new(1.2, 340.0).unwrap();
+        let mut pairs = PairList::with_storage(storage);
+        pairs.build(full, particles.role());
+        pairs.update_gradients(&CubicSpline, h, domain, particles.x());
+        let context = PairContext {
+            kernel: &CubicSpline,
+            h,
+            neighbors: full,
+            pairs: &pairs,
+        };
+        let n = particles.len();
+        let mut scratch = Vec::new();
+        let (mut a, mut b) = (vec![0.0; n], vec![[0.0; D]; n]);
+        eq.density_rate_pairs(&context, particles, &mut scratch, &mut a);
+        eq.velocity_rate_pairs(&context, particles, &mut scratch, &mut b);
+        assert!(a.iter().any(|&v| v != 0.0));
+        (
+            a.iter().map(|v| v.to_bits()).collect(),
+            b.iter().flatten().map(|v| v.to_bits()).collect(),
+            pairs.gradients_stored(),
+        )
+    }
+
+    /// Gradients evaluated in the rate loops give bitwise the rates of stored ones, in
+    /// open space and in a periodic box, with rows shorter and longer than a block.
+    fn on_the_fly_equals_stored<const D: usize>(n: usize, h: f64) {
+        use crate::neighbor::{GradientStorage, PeriodicBox};
+        let particles = scene::<D>(n, 11 + D as u64);
+        let mut full = NeighborList::new();
+        AllPairs.find(particles.x(), 2.1 * h, &mut full);
+        let stored = pair_rates(GradientStorage::Stored, &particles, &full, h, &Open);
+        let fly = pair_rates(GradientStorage::OnTheFly, &particles, &full, h, &Open);
+        assert!(stored.2 && !fly.2);
+        assert_eq!(stored.0, fly.0, "density rate, open, D = {D}");
+        assert_eq!(stored.1, fly.1, "velocity rate, open, D = {D}");
+        let ring = PeriodicBox::new([0.0; D], [1.0; D], [true; D]).unwrap();
+        AllPairs.find_in(&ring, particles.x(), 2.1 * h, &mut full);
+        let stored = pair_rates(GradientStorage::Stored, &particles, &full, h, &ring);
+        let fly = pair_rates(GradientStorage::OnTheFly, &particles, &full, h, &ring);
+        let open = pair_rates(GradientStorage::OnTheFly, &particles, &full, h, &Open);
+        assert_eq!(stored.0, fly.0, "density rate, periodic, D = {D}");
+        assert_eq!(stored.1, fly.1, "velocity rate, periodic, D = {D}");
+        assert_ne!(open.0, fly.0, "the box is used");
+    }
+
+    #[test]
+    fn gradients_on_the_fly_give_bitwise_the_stored_rates() {
+        // 1D: half rows of ~380 pairs, longer than a block of 256.
+        on_the_fly_equals_stored::<1>(3000, 0.1);
+        on_the_fly_equals_stored::<1>(300, 0.01);
+        on_the_fly_equals_stored::<2>(400, 0.05);
+        on_the_fly_equals_stored::<3>(400, 0.1);
+    }
+
+    #[test]
+    fn auto_storage_keeps_small_lists_and_evaluates_large_ones() {
+        use crate::neighbor::{GradientStorage, AUTO_STORED_MAX_BYTES};
+        let line = |n: usize| -> Vec<[f64; 1]> { (0..n).map(|i| [i as f64]).collect() };
+        let mut full = NeighborList::new();
+        // Four pairs per particle: 8 * 4 bytes of gradient per particle in 1D.
+        let per_particle = 4 * core::mem::size_of::<f64>();
+        for (n, stored) in [
+            (AUTO_STORED_MAX_BYTES / per_particle - 100, true),
+            (AUTO_STORED_MAX_BYTES / per_particle + 100, false),
+        ] {
+            let x = line(n);
+            crate::neighbor::CellList::new().find(&x, 4.5, &mut full);
+            let mut pairs = PairList::<f64, 1>::new();
+            assert_eq!(pairs.storage(), GradientStorage::Auto);
+            pairs.build(&full, &vec![Role::Fluid; n]);
+            assert_eq!(pairs.gradients_stored(), stored, "n = {n}");
+            assert_eq!(
+                pairs.gradients().len(),
+                if stored { pairs.pair_count() } else { 0 }
+            );
+        }
     }
 
     #[test]

@@ -20,7 +20,8 @@ pub use all_pairs::AllPairs;
 pub use cell_list::CellList;
 pub use domain::{Domain, Open, PeriodicBox};
 pub use neighbor_list::NeighborList;
-pub use pair_list::PairList;
+pub(crate) use pair_list::gradient;
+pub use pair_list::{GradientStorage, PairList, AUTO_STORED_MAX_BYTES};
 #[cfg(feature = "parallel")]
 pub use {
     cell_list::PARALLEL_MIN_PARTICLES,

@@ -1,6 +1,6 @@
 //! Half neighbour lists with the kernel gradient of every pair: what the rate loops read.
 
-use super::{Domain, NeighborList};
+use super::{Domain, NeighborList, PeriodicBox};
 use crate::kernel::Kernel;
 use crate::particles::Role;
 use crate::scalar::{dot, Real};
@@ -16,7 +16,11 @@ use crate::scalar::{dot, Real};
 /// evaluation at those positions (for the leap-frog: the velocity rate at the end of a
 /// step and the density rate at the start of the next).
 ///
-/// Memory: 4 bytes of index and `D` scalars of gradient per pair.
+/// Memory: 4 bytes of index per pair, plus `D` scalars of gradient when the gradients
+/// are stored ([`GradientStorage`]). A list too large for the cache evaluates the
+/// gradients inside the rate loops instead, from the positions and the domain of the
+/// last [`update_gradients`](Self::update_gradients): the same values bit for bit, at
+/// less memory traffic.
 ///
 /// ```
 /// use sph_acoustics::*;
@@ -43,11 +47,39 @@ pub struct PairList<T, const D: usize> {
     indices: Vec<u32>,
     gradients: Vec<[T; D]>,
     fluid_entries: u64,
+    storage: GradientStorage,
+    stored: bool,
+    periodic: Option<PeriodicBox<T, D>>,
     /// Rows per block of the parallel loops (`parallel` feature); see
     /// [`block_rows`](Self::block_rows).
     #[cfg(feature = "parallel")]
     block_rows: usize,
 }
+
+/// Whether a [`PairList`] stores its gradients or the rate loops evaluate them.
+///
+/// Both give bitwise the same rates: the rate loops evaluate the same expression,
+/// `gradient(domain.xij(x_i, x_j))`, that [`PairList::update_gradients`] stores.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GradientStorage {
+    /// Stored when the gradients take at most [`AUTO_STORED_MAX_BYTES`], evaluated in
+    /// the rate loops otherwise (the default).
+    #[default]
+    Auto,
+    /// Always stored by [`PairList::update_gradients`] (pays when positions do not
+    /// change between many rate evaluations).
+    Stored,
+    /// Always evaluated in the rate loops, at the positions they are given.
+    OnTheFly,
+}
+
+/// With [`GradientStorage::Auto`], gradients are stored when they take at most this
+/// many bytes (`pair_count * D * size_of::<T>()`).
+///
+/// Measured (docs/performance.md, `scaling --rates`): stored gradients are faster
+/// only while the list stays in the core's cache; beyond that, streaming them costs
+/// more than evaluating the kernel twice per step.
+pub const AUTO_STORED_MAX_BYTES: usize = 1 << 20;
 
 /// Pair lists at least this long are processed in parallel (`parallel` feature).
 #[cfg(feature = "parallel")]
@@ -72,13 +104,46 @@ impl<T: Real, const D: usize> PairList<T, D> {
             indices: Vec::new(),
             gradients: Vec::new(),
             fluid_entries: 0,
+            storage: GradientStorage::Auto,
+            stored: true,
+            periodic: None,
             #[cfg(feature = "parallel")]
             block_rows: 1,
         }
     }
 
+    /// An empty list with the given [`GradientStorage`].
+    pub fn with_storage(storage: GradientStorage) -> Self {
+        let mut list = Self::new();
+        list.storage = storage;
+        list
+    }
+
+    /// Chooses how gradients are kept from the next [`build`](Self::build) on.
+    pub fn set_storage(&mut self, storage: GradientStorage) {
+        self.storage = storage;
+    }
+
+    /// The storage policy.
+    pub fn storage(&self) -> GradientStorage {
+        self.storage
+    }
+
+    /// Whether this build stores its gradients (`false`: the rate loops evaluate them).
+    pub fn gradients_stored(&self) -> bool {
+        self.stored
+    }
+
+    /// The periodic box given to the last [`update_gradients`](Self::update_gradients)
+    /// (`None`: open space), which the rate loops use when they evaluate the gradients.
+    pub fn periodic_box(&self) -> Option<&PeriodicBox<T, D>> {
+        self.periodic.as_ref()
+    }
+
     /// Rebuilds the half rows from a full list and the particle roles, keeping memory.
-    /// The gradients are zero until [`update_gradients`](Self::update_gradients).
+    /// Stored gradients are zero until [`update_gradients`](Self::update_gradients);
+    /// whether they are stored is decided here, from the [`GradientStorage`] and the
+    /// number of pairs.
     ///
     /// Every index it stores is below [`len`](Self::len) (the rate loops rely on it).
     ///
@@ -110,8 +175,18 @@ impl<T: Real, const D: usize> PairList<T, D> {
             }
             self.offsets.push(self.indices.len());
         }
+        let bytes = self.indices.len() * D * core::mem::size_of::<T>();
+        self.stored = match self.storage {
+            GradientStorage::Auto => bytes <= AUTO_STORED_MAX_BYTES,
+            GradientStorage::Stored => true,
+            GradientStorage::OnTheFly => false,
+        };
         self.gradients.clear();
-        self.gradients.resize(self.indices.len(), [T::zero(); D]);
+        if self.stored {
+            self.gradients.resize(self.indices.len(), [T::zero(); D]);
+        } else {
+            self.gradients.shrink_to_fit();
+        }
         #[cfg(feature = "parallel")]
         {
             // The widest reach of a row, j - i, sets the block: with blocks at least twice
@@ -149,6 +224,11 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// a vectorised copy of the same loop (chosen at run time), which gives bitwise the
     /// same gradients as the scalar one (no reassociation, no fused multiply-add).
     ///
+    /// When the gradients are not stored ([`gradients_stored`](Self::gradients_stored)
+    /// is `false`) it only records the domain's periodic box (the
+    /// [`Domain::periodic_box`] contract: `None` is open space); the rate loops then
+    /// evaluate the gradients with their own kernel, `h` and positions.
+    ///
     /// # Panics
     /// If `x` does not have one position per row.
     pub fn update_gradients<K, B>(&mut self, kernel: &K, h: T, domain: &B, x: &[[T; D]])
@@ -157,6 +237,10 @@ impl<T: Real, const D: usize> PairList<T, D> {
         B: Domain<T, D>,
     {
         assert_eq!(x.len(), self.len(), "one position per pair-list row");
+        self.periodic = domain.periodic_box().copied();
+        if !self.stored {
+            return;
+        }
         #[cfg(feature = "parallel")]
         if self.indices.len() >= PARALLEL_MIN_PAIRS {
             use rayon::prelude::*;
@@ -196,14 +280,19 @@ impl<T: Real, const D: usize> PairList<T, D> {
     }
 
     /// The half row of particle `i`: neighbours `j > i` and the gradients
-    /// $\nabla_i W_{ij}$.
+    /// $\nabla_i W_{ij}$ (an empty slice when the gradients are not stored).
     ///
     /// # Panics
     /// If `i >= self.len()`.
     #[inline(always)]
     pub fn row(&self, i: usize) -> (&[u32], &[[T; D]]) {
         let (start, end) = (self.offsets[i], self.offsets[i + 1]);
-        (&self.indices[start..end], &self.gradients[start..end])
+        let grads = if self.stored {
+            &self.gradients[start..end]
+        } else {
+            &[]
+        };
+        (&self.indices[start..end], grads)
     }
 
     /// Number of pairs (each once).
@@ -228,7 +317,8 @@ impl<T: Real, const D: usize> PairList<T, D> {
         &self.indices
     }
 
-    /// Gradients, in the order of [`indices`](Self::indices).
+    /// Gradients, in the order of [`indices`](Self::indices) (empty when they are not
+    /// stored).
     pub fn gradients(&self) -> &[[T; D]] {
         &self.gradients
     }
@@ -312,9 +402,14 @@ unsafe fn gradients_avx2<T, const D: usize, K, B>(
     unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) }
 }
 
-/// $\nabla_i W_{ij}$ from the separation `xij`.
+/// $\nabla_i W_{ij}$ from the separation `xij`: the one expression both the stored and
+/// the evaluated-on-the-fly gradients use.
 #[inline(always)]
-fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, xij: [T; D], h: T) -> [T; D] {
+pub(crate) fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(
+    kernel: &K,
+    xij: [T; D],
+    h: T,
+) -> [T; D] {
     if D == 1 {
         // sqrt(x^2) == |x| exactly in IEEE arithmetic; the 1D gradient needs no division.
         let r = xij[0].abs();
