@@ -115,7 +115,7 @@ fn rates_dim<const D: usize>(c: &mut Criterion) {
         let particles = lattice::<D>(n);
         let mut full = NeighborList::new();
         CellList::new().find(particles.x(), 2.1 * h, &mut full);
-        let mut pairs = PairList::new();
+        let mut pairs = PairList::with_storage(GradientStorage::Stored);
         pairs.build(&full, particles.role());
         pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
         let context = PairContext {
@@ -134,6 +134,23 @@ fn rates_dim<const D: usize>(c: &mut Criterion) {
         });
         group.bench_function(BenchmarkId::new("velocity_rate_pairs", n), |b| {
             b.iter(|| eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut u_rate))
+        });
+        // The same rates with the gradients evaluated inside the loops (what
+        // `GradientStorage::Auto` chooses for lists above AUTO_STORED_MAX_BYTES).
+        let mut fly = PairList::with_storage(GradientStorage::OnTheFly);
+        fly.build(&full, particles.role());
+        fly.update_gradients(&CubicSpline, h, &Open, particles.x());
+        let fly_context = PairContext {
+            kernel: &CubicSpline,
+            h,
+            neighbors: &full,
+            pairs: &fly,
+        };
+        group.bench_function(BenchmarkId::new("density_rate_pairs_on_the_fly", n), |b| {
+            b.iter(|| eq.density_rate_pairs(&fly_context, &particles, &mut scratch, &mut drho_rate))
+        });
+        group.bench_function(BenchmarkId::new("velocity_rate_pairs_on_the_fly", n), |b| {
+            b.iter(|| eq.velocity_rate_pairs(&fly_context, &particles, &mut scratch, &mut u_rate))
         });
         group.bench_function(BenchmarkId::new("density_rate_full_rows", n), |b| {
             b.iter(|| eq.density_rate(&CubicSpline, h, &particles, &full, &mut drho_rate))

@@ -5,7 +5,18 @@
 //! cargo run --release --example scaling                          # serial
 //! cargo run --release --features parallel --example scaling -- --out out/scaling-par
 //! cargo run --release --example scaling -- --max-n 100000 --dims 2,3
+//! # the 2D/3D linearity check, 1e4..1e6, a few minutes:
+//! cargo run --release --example scaling -- --no-table1 --dims 2,3 --min-n 10000 --max-n-all-pairs 0
+//! # the parallel check (run the serial one just before, on the same machine):
+//! RAYON_NUM_THREADS=2 cargo run --release --features parallel --example scaling -- \
+//!     --no-table1 --dims 2,3 --min-n 100000 --max-n-all-pairs 0 --out out/scaling-par
+//! # stored gradients against gradients evaluated in the rate loops:
+//! cargo run --release --example scaling -- --no-table1 --no-steps --rates
 //! ```
+//!
+//! Time per step is the best of three timed runs: the thread's CPU time in a serial
+//! build (so that other jobs on a shared machine do not count, though their cache and
+//! memory traffic still does), wall time with `parallel`.
 //!
 //! The scene is a lattice of fluid particles (spacing 1 cm; h = 3.25 dx in 1D as in the
 //! paper, 1.3 dx in 2D and 3D) carrying a standing wave (`drho = A sin(k x)`), advanced
@@ -120,19 +131,30 @@ where
     let probe = Instant::now();
     sim.run(sim.t() + dt).expect("a stable run");
     let one = probe.elapsed().as_secs_f64().max(1e-9);
-    let steps = ((seconds / one).ceil() as u64).clamp(3, 2000);
-    let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
-    let wall = stats.wall_s();
+    // Three timed runs of `steps / 3` steps; the best time per step counts (thread CPU
+    // time in a serial build, wall time with `parallel`; see `Clock`).
+    let steps = ((seconds / one / 3.0).ceil() as u64).clamp(2, 700);
+    let mut step_s = f64::INFINITY;
+    let mut interactions_per_step = 0.0;
+    let mut total_steps = 0;
+    for _ in 0..3 {
+        let clock = Clock::now();
+        let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
+        let t = clock.seconds() / stats.steps as f64;
+        step_s = step_s.min(t);
+        interactions_per_step = stats.interactions as f64 / stats.steps as f64;
+        total_steps += stats.steps;
+    }
     Row {
         dim: D,
         search: name,
         n,
         pairs: sim.pairs().pair_count(),
-        steps: stats.steps,
+        steps: total_steps,
         build_s,
-        step_s: wall / stats.steps as f64,
-        interactions_per_s: stats.interactions as f64 / wall,
-        ns_per_particle_step: wall / stats.steps as f64 / n as f64 * 1e9,
+        step_s,
+        interactions_per_s: interactions_per_step / step_s,
+        ns_per_particle_step: step_s / n as f64 * 1e9,
     }
 }
 

@@ -267,11 +267,48 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         }
         let volume = &scratch[..n];
         out.fill(T::zero());
-        // SAFETY: `PairList::build` guarantees every stored index is `< pairs.len() == n`,
-        // the length of `x`, `u`, `volume` and `out`; the offsets end at `indices.len()`.
-        with_gradients!(pairs, kernel, h, x, g => unsafe {
-            density_dispatch(g, pairs.offsets(), pairs.indices(), u, volume, out)
-        });
+        if pairs.gradients_stored() {
+            // The stored path as it was (a flat loop measured faster than the blocked
+            // one with a single block: Table 1 0.24 s against 0.26 s of CPU).
+            let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+            let mut e = 0;
+            for i in 0..n {
+                let end = offsets[i + 1];
+                if e == end {
+                    continue;
+                }
+                let (ui, vi) = (u[i], volume[i]);
+                let mut sum_i = out[i];
+                while e < end {
+                    // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
+                    // `PairList::build` guarantees every index is `< pairs.len() == n`, the
+                    // length of `u`, `volume` and `out`.
+                    let (j, grad, uj, vj) = unsafe {
+                        let j = *indices.get_unchecked(e) as usize;
+                        (
+                            j,
+                            grads.get_unchecked(e),
+                            u.get_unchecked(j),
+                            *volume.get_unchecked(j),
+                        )
+                    };
+                    let s = dot_nonzero(&sub(&ui, uj), grad);
+                    sum_i = sum_i + vj * s;
+                    // SAFETY: as above, `j < n`.
+                    let out_j = unsafe { out.get_unchecked_mut(j) };
+                    *out_j = *out_j + vi * s;
+                    e += 1;
+                }
+                out[i] = sum_i;
+            }
+        } else {
+            // SAFETY: `PairList::build` guarantees every stored index is `< pairs.len()
+            // == n`, the length of `x`, `u`, `volume` and `out`; the offsets end at
+            // `indices.len()`.
+            with_gradients!(pairs, kernel, h, x, g => unsafe {
+                density_dispatch(g, pairs.offsets(), pairs.indices(), u, volume, out)
+            });
+        }
         let tiny = flush_threshold::<T>();
         for k in 0..n {
             let rate = self.density(drho[k]) * out[k];
@@ -319,10 +356,47 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         }
         let p_over_rho2 = &scratch[..n];
         out.fill([T::zero(); D]);
-        // SAFETY: as in `density_rate_pairs`; `mass` has `n` entries too.
-        with_gradients!(pairs, kernel, h, x, g => unsafe {
-            velocity_dispatch(g, pairs.offsets(), pairs.indices(), p_over_rho2, mass, out)
-        });
+        if pairs.gradients_stored() {
+            let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
+            let mut e = 0;
+            for i in 0..n {
+                let end = offsets[i + 1];
+                if e == end {
+                    continue;
+                }
+                let (pi, mi) = (p_over_rho2[i], mass[i]);
+                let mut acc_i = out[i];
+                while e < end {
+                    // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
+                    // `PairList::build` guarantees every index is `< pairs.len() == n`, the
+                    // length of `p_over_rho2`, `mass` and `out`.
+                    let (j, grad, pj, mj) = unsafe {
+                        let j = *indices.get_unchecked(e) as usize;
+                        (
+                            j,
+                            grads.get_unchecked(e),
+                            *p_over_rho2.get_unchecked(j),
+                            *mass.get_unchecked(j),
+                        )
+                    };
+                    let factor_i = mj * (pi + pj);
+                    let factor_j = mi * (pj + pi);
+                    // SAFETY: as above, `j < n`.
+                    let out_j = unsafe { out.get_unchecked_mut(j) };
+                    for k in 0..D {
+                        acc_i[k] = acc_i[k] - factor_i * grad[k];
+                        out_j[k] = out_j[k] + factor_j * grad[k];
+                    }
+                    e += 1;
+                }
+                out[i] = acc_i;
+            }
+        } else {
+            // SAFETY: as in `density_rate_pairs`; `mass` has `n` entries too.
+            with_gradients!(pairs, kernel, h, x, g => unsafe {
+                velocity_dispatch(g, pairs.offsets(), pairs.indices(), p_over_rho2, mass, out)
+            });
+        }
         let tiny = flush_threshold::<T>();
         for k in 0..n {
             if role[k] != Role::Fluid {
@@ -340,14 +414,17 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
 }
 
 /// Pairs whose gradients the loops evaluate together when they are not stored: the
-/// separations of a block are gathered first, then the kernel runs over the block as
-/// one contiguous (vectorisable) loop, and the scatter reads the block from L1.
+/// kernel runs over a block as one (vectorised) loop, and the scatter then reads the
+/// block from L1.
 const BLOCK: usize = 256;
 
 /// Where the pair loops take $\nabla_i W_{ij}$ from.
 trait Gradients<T: Real, const D: usize>: Sync {
     /// Pairs per block.
     const BLOCK: usize;
+
+    /// Whether the loops run in a copy compiled for AVX2 (where the CPU has it).
+    const AVX2: bool;
 
     /// The gradients of pairs `e0..e1` (`e1 - e0 <= Self::BLOCK`), from the list or
     /// written into `buf`.
@@ -359,16 +436,14 @@ trait Gradients<T: Real, const D: usize>: Sync {
         -> &'s [[T; D]];
 }
 
-/// Block buffers of [`LiveGradients`]: separations, then gradients.
+/// The block buffer of [`LiveGradients`].
 struct Scratch<T, const D: usize> {
-    xij: [[T; D]; BLOCK],
     grad: [[T; D]; BLOCK],
 }
 
 impl<T: Real, const D: usize> Scratch<T, D> {
     fn new() -> Self {
         Self {
-            xij: [[T::zero(); D]; BLOCK],
             grad: [[T::zero(); D]; BLOCK],
         }
     }
@@ -379,6 +454,8 @@ struct StoredGradients<'a, T, const D: usize>(&'a [[T; D]]);
 
 impl<T: Real, const D: usize> Gradients<T, D> for StoredGradients<'_, T, D> {
     const BLOCK: usize = usize::MAX;
+    // Measured: the scatter loops alone are a little slower in the AVX2 copy.
+    const AVX2: bool = false;
 
     #[inline(always)]
     unsafe fn block<'s>(
@@ -406,6 +483,7 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
     for LiveGradients<'_, T, D, K, B>
 {
     const BLOCK: usize = BLOCK;
+    const AVX2: bool = true;
 
     #[inline(always)]
     unsafe fn block<'s>(
@@ -422,8 +500,10 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
                 self.indices.get_unchecked(e0..e1),
             )
         };
-        let xij = &mut buf.xij[..len];
-        for ((d, &i), &j) in xij.iter_mut().zip(firsts).zip(indices) {
+        let grad = &mut buf.grad[..len];
+        // One map over the block, gathers included: it vectorises as a whole (measured
+        // faster than gathering the separations first).
+        for ((g, &i), &j) in grad.iter_mut().zip(firsts).zip(indices) {
             // SAFETY: as above.
             let (xi, xj) = unsafe {
                 (
@@ -431,11 +511,7 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
                     self.x.get_unchecked(j as usize),
                 )
             };
-            *d = self.domain.xij(xi, xj);
-        }
-        let grad = &mut buf.grad[..len];
-        for (g, d) in grad.iter_mut().zip(&buf.xij[..len]) {
-            *g = gradient(self.kernel, *d, self.h);
+            *g = gradient(self.kernel, self.domain.xij(xi, xj), self.h);
         }
         grad
     }
@@ -548,6 +624,7 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
 ///
 /// # Safety
 /// As [`density_scatter`].
+#[inline(never)]
 unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
     g: &G,
     offsets: &[usize],
@@ -570,7 +647,7 @@ unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
             // SAFETY: forwarded.
             unsafe { density_scatter(g, offsets, indices, u, volume, out) }
         }
-        if std::is_x86_feature_detected!("avx2") {
+        if G::AVX2 && std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2; the rest is forwarded.
             unsafe { avx2(g, offsets, indices, u, volume, out) };
             return;
@@ -584,6 +661,7 @@ unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
 ///
 /// # Safety
 /// As [`velocity_scatter`].
+#[inline(never)]
 unsafe fn velocity_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
     g: &G,
     offsets: &[usize],
@@ -606,7 +684,7 @@ unsafe fn velocity_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
             // SAFETY: forwarded.
             unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, out) }
         }
-        if std::is_x86_feature_detected!("avx2") {
+        if G::AVX2 && std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2; the rest is forwarded.
             unsafe { avx2(g, offsets, indices, p_over_rho2, mass, out) };
             return;
@@ -833,7 +911,7 @@ mod parallel {
                 // SAFETY: forwarded.
                 unsafe { density_block(g, offsets, indices, u, volume, r0, own, next) }
             }
-            if std::is_x86_feature_detected!("avx2") {
+            if G::AVX2 && std::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2; the rest is forwarded.
                 unsafe { avx2(g, offsets, indices, u, volume, r0, own, next) };
                 return;
@@ -936,7 +1014,7 @@ mod parallel {
                 // SAFETY: forwarded.
                 unsafe { velocity_block(g, offsets, indices, p_over_rho2, mass, r0, own, next) }
             }
-            if std::is_x86_feature_detected!("avx2") {
+            if G::AVX2 && std::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2; the rest is forwarded.
                 unsafe { avx2(g, offsets, indices, p_over_rho2, mass, r0, own, next) };
                 return;

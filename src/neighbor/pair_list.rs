@@ -76,10 +76,13 @@ pub enum GradientStorage {
 /// With [`GradientStorage::Auto`], gradients are stored when they take at most this
 /// many bytes (`pair_count * D * size_of::<T>()`).
 ///
-/// Measured (docs/performance.md, `scaling --rates`): stored gradients are faster
-/// only while the list stays in the core's cache; beyond that, streaming them costs
-/// more than evaluating the kernel twice per step.
-pub const AUTO_STORED_MAX_BYTES: usize = 1 << 20;
+/// Measured with `scaling --rates` (docs/performance.md): with moving particles, stored
+/// gradients (one evaluation per pair and step, streamed three times) are faster up to
+/// about 30 MB of gradients (26 MB in 3D: 7.8 against 9.5 ns per pair), and evaluating
+/// them in both rate loops (two evaluations, no stream) beyond (3D, 88 MB: 9.7 against
+/// 12.1 ns; 2D, 48 MB: 8.2 against 8.6 ns). The crossover is set by memory bandwidth,
+/// not by the cache size: a sequential stream is prefetched well.
+pub const AUTO_STORED_MAX_BYTES: usize = 32 << 20;
 
 /// Pair lists at least this long are processed in parallel (`parallel` feature).
 #[cfg(feature = "parallel")]
