@@ -30,9 +30,9 @@ mod common;
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    AcousticEquations, AllPairs, CellList, CubicSpline, GradientStorage, LinearAcoustics,
-    NeighborList, NeighborSearch, NoSource, Open, PairContext, PairList, Particles, Pipe1d,
-    PlaneWave, Role, SimulationBuilder, Trim,
+    permuted, spatial_order, AcousticEquations, AllPairs, CellList, CubicSpline, GradientStorage,
+    LinearAcoustics, NeighborList, NeighborSearch, NoSource, Open, PairContext, PairList,
+    Particles, Pipe1d, PlaneWave, Role, SimulationBuilder, Trim,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -264,9 +264,89 @@ fn compare_rates<const D: usize>(n: usize, repeats: usize) {
     );
 }
 
+/// ns per pair of one gradient update and both rates (`GradientStorage::Auto`) for
+/// `particles`, best of `repeats`.
+fn time_rates<const D: usize>(
+    particles: &Particles<f64, D>,
+    h: f64,
+    repeats: usize,
+) -> (f64, usize) {
+    let eq = LinearAcoustics::new(1.0, 340.0).expect("valid equations");
+    let mut full = NeighborList::new();
+    CellList::new().find(particles.x(), 2.0 * h * 1.05, &mut full);
+    let mut pairs = PairList::new();
+    pairs.build(&full, particles.role());
+    let len = particles.len();
+    let mut scratch = Vec::new();
+    let mut drho_rate = vec![0.0; len];
+    let mut u_rate = vec![[0.0; D]; len];
+    let reps = ((2e7 / (pairs.pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats.max(1) {
+        let start = Clock::now();
+        for _ in 0..reps {
+            pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+            let context = PairContext {
+                kernel: &CubicSpline,
+                h,
+                neighbors: &full,
+                pairs: &pairs,
+            };
+            eq.velocity_rate_pairs(&context, particles, &mut scratch, &mut u_rate);
+            eq.density_rate_pairs(&context, particles, &mut scratch, &mut drho_rate);
+        }
+        best = best.min(start.seconds() / reps as f64);
+    }
+    (
+        best / pairs.pair_count().max(1) as f64 * 1e9,
+        pairs.pair_count(),
+    )
+}
+
+/// The lattice in a random order, then in `spatial_order` (cells of h / 2), then in
+/// lattice order: ns per pair of one gradient update and both rates.
+fn compare_order<const D: usize>(n: usize, repeats: usize) {
+    let dx = 0.01;
+    let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
+    let lattice = lattice::<D>(n, dx);
+    let len = lattice.len();
+    // A deterministic shuffle.
+    let mut order: Vec<usize> = (0..len).collect();
+    let mut state = 17u64;
+    for i in (1..len).rev() {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        order.swap(i, (state >> 33) as usize % (i + 1));
+    }
+    let reorder = |p: &Particles<f64, D>, order: &[usize]| {
+        Particles::new(
+            permuted(p.x(), order),
+            permuted(p.u(), order),
+            permuted(p.drho(), order),
+            permuted(p.mass(), order),
+            permuted(p.role(), order),
+        )
+        .expect("a valid permutation")
+    };
+    let shuffled = reorder(&lattice, &order);
+    let (t_shuffled, pairs) = time_rates(&shuffled, h, repeats);
+    // Cells of about the particle spacing: measured faster than cells of the search
+    // radius (2D, 1e5: 5.5 against 7.4 ns per pair), as rows then follow the lattice.
+    let cell_order = spatial_order(shuffled.x(), 0.5 * h).expect("a valid cell");
+    let ordered = reorder(&shuffled, &cell_order);
+    let (t_ordered, _) = time_rates(&ordered, h, repeats);
+    let (t_lattice, _) = time_rates(&lattice, h, repeats);
+    println!(
+        "order D={D} N={len:>8} pairs={pairs:>9} shuffled_ns_per_pair={t_shuffled:.3} \
+         spatial_order_ns_per_pair={t_ordered:.3} lattice_order_ns_per_pair={t_lattice:.3}"
+    );
+}
+
 fn run_rates<const D: usize>(args: &Args) {
     for n in sizes(args.min_n, args.max_n) {
         compare_rates::<D>(n, args.repeats);
+        compare_order::<D>(n, args.repeats);
     }
 }
 

@@ -79,10 +79,10 @@ pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use metrics::ErrorNorms;
+pub use neighbor::{permuted, spatial_order, GradientStorage, AUTO_STORED_MAX_BYTES};
 pub use neighbor::{
     AllPairs, CellList, Domain, NeighborList, NeighborSearch, Open, PairList, PeriodicBox,
 };
-pub use neighbor::{GradientStorage, AUTO_STORED_MAX_BYTES};
 pub use particles::{FieldsMut, Particles, Role};
 pub use probe::Probes;
 pub use pulse::GaussianPulse;

@@ -8,13 +8,16 @@
 //! [`AllPairs`] is the paper's search and the oracle every faster search is tested
 //! against; [`CellList`] is the scalable one (cell-linked list, `O(N)` per build).
 //! Separations come from a [`Domain`]: [`Open`] space by default, or a [`PeriodicBox`].
-//! The rate loops read a [`PairList`]: every pair once, with its kernel gradient.
+//! The rate loops read a [`PairList`]: every pair once, with its kernel gradient
+//! (stored, or evaluated in the loops for lists too large to stream). [`spatial_order`]
+//! gives a cache-friendly order of the particles.
 
 mod all_pairs;
 mod cell_list;
 mod domain;
 mod neighbor_list;
 mod pair_list;
+mod spatial_order;
 
 pub use all_pairs::AllPairs;
 pub use cell_list::CellList;
@@ -22,6 +25,7 @@ pub use domain::{Domain, Open, PeriodicBox};
 pub use neighbor_list::NeighborList;
 pub(crate) use pair_list::gradient;
 pub use pair_list::{GradientStorage, PairList, AUTO_STORED_MAX_BYTES};
+pub use spatial_order::{permuted, spatial_order};
 #[cfg(feature = "parallel")]
 pub use {
     cell_list::PARALLEL_MIN_PARTICLES,
