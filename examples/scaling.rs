@@ -60,6 +60,9 @@ struct Args {
     /// Smallest number of particles of the scaling runs.
     #[arg(long, default_value_t = 1_000)]
     min_n: usize,
+    /// Time serial runs with the wall clock too (to compare with a parallel build).
+    #[arg(long)]
+    wall: bool,
     /// Skip the Table 1 section.
     #[arg(long)]
     no_table1: bool,
@@ -165,6 +168,9 @@ fn sizes(min_n: usize, max_n: usize) -> Vec<usize> {
         .collect()
 }
 
+/// Set by `--wall`.
+static WALL_CLOCK: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Serial builds time with the thread's CPU time (preemption by other jobs on the
 /// shared machine is not counted; their cache and memory traffic still is), parallel
 /// builds with the wall clock.
@@ -175,7 +181,7 @@ enum Clock {
 
 impl Clock {
     fn now() -> Self {
-        if cfg!(feature = "parallel") {
+        if cfg!(feature = "parallel") || WALL_CLOCK.load(std::sync::atomic::Ordering::Relaxed) {
             Clock::Wall(Instant::now())
         } else {
             Clock::Cpu(cpu_time::ThreadTime::now())
@@ -545,6 +551,7 @@ fn table1(repeats: usize) {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    WALL_CLOCK.store(args.wall, std::sync::atomic::Ordering::Relaxed);
     let start = Instant::now();
     if !args.no_table1 {
         table1(args.repeats);

@@ -1287,14 +1287,14 @@ mod tests {
         use crate::neighbor::{GradientStorage, AUTO_STORED_MAX_BYTES};
         let line = |n: usize| -> Vec<[f64; 1]> { (0..n).map(|i| [i as f64]).collect() };
         let mut full = NeighborList::new();
-        // Four pairs per particle: 8 * 4 bytes of gradient per particle in 1D.
-        let per_particle = 4 * core::mem::size_of::<f64>();
+        // Sixteen pairs per particle: 16 * 8 bytes of gradient per particle in 1D.
+        let per_particle = 16 * core::mem::size_of::<f64>();
         for (n, stored) in [
             (AUTO_STORED_MAX_BYTES / per_particle - 100, true),
             (AUTO_STORED_MAX_BYTES / per_particle + 100, false),
         ] {
             let x = line(n);
-            crate::neighbor::CellList::new().find(&x, 4.5, &mut full);
+            crate::neighbor::CellList::new().find(&x, 16.5, &mut full);
             let mut pairs = PairList::<f64, 1>::new();
             assert_eq!(pairs.storage(), GradientStorage::Auto);
             pairs.build(&full, &vec![Role::Fluid; n]);

@@ -76,13 +76,16 @@ pub enum GradientStorage {
 /// With [`GradientStorage::Auto`], gradients are stored when they take at most this
 /// many bytes (`pair_count * D * size_of::<T>()`).
 ///
-/// Measured with `scaling --rates` (docs/performance.md): with moving particles, stored
-/// gradients (one evaluation per pair and step, streamed three times) are faster up to
-/// about 30 MB of gradients (26 MB in 3D: 7.8 against 9.5 ns per pair), and evaluating
-/// them in both rate loops (two evaluations, no stream) beyond (3D, 88 MB: 9.7 against
-/// 12.1 ns; 2D, 48 MB: 8.2 against 8.6 ns). The crossover is set by memory bandwidth,
-/// not by the cache size: a sequential stream is prefetched well.
-pub const AUTO_STORED_MAX_BYTES: usize = 32 << 20;
+/// Measured with `scaling` (docs/performance.md; thread CPU time, load 2-10), moving
+/// particles: stored gradients (one evaluation per pair and step, streamed three times)
+/// win while they take some tens of MB (3D, 3e4 particles, 26 MB: 7.3 against 9.5 ns
+/// per pair of one update and both rates); around 50 MB it is a tie (2D, 3e5: 96
+/// against 91 ns per particle and step, within the noise); beyond, evaluating them in
+/// both rate loops (two evaluations, no stream) wins: 3D, 1e5, 88 MB: 9.7 against
+/// 12.1 ns per pair; 3D, 1e6, 0.9 GB: 10.0 against 11.8. The crossover is set by
+/// memory bandwidth, not by the cache size (a sequential stream is prefetched well),
+/// so it is an estimate for this machine.
+pub const AUTO_STORED_MAX_BYTES: usize = 64 << 20;
 
 /// Pair lists at least this long are processed in parallel (`parallel` feature).
 #[cfg(feature = "parallel")]
