@@ -1282,6 +1282,49 @@ mod tests {
         on_the_fly_equals_stored::<3>(400, 0.1);
     }
 
+    /// In f32 too, evaluated gradients give the stored ones' rates bit for bit.
+    #[test]
+    fn gradients_on_the_fly_in_f32() {
+        use crate::neighbor::GradientStorage;
+        let wide = scene::<3>(500, 21);
+        let f = |v: f64| v as f32;
+        let particles = Particles::<f32, 3>::new(
+            wide.x().iter().map(|x| x.map(f)).collect(),
+            wide.u().iter().map(|u| u.map(f)).collect(),
+            wide.drho().iter().map(|&d| f(d)).collect(),
+            wide.mass().iter().map(|&m| f(m)).collect(),
+            wide.role().to_vec(),
+        )
+        .unwrap();
+        let (eq, h) = (LinearAcoustics::new(1.2_f32, 340.0).unwrap(), 0.08_f32);
+        let mut full = NeighborList::new();
+        AllPairs.find(particles.x(), 2.1 * h, &mut full);
+        let rates = |storage| {
+            let mut pairs = PairList::with_storage(storage);
+            pairs.build(&full, particles.role());
+            pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+            let context = PairContext {
+                kernel: &CubicSpline,
+                h,
+                neighbors: &full,
+                pairs: &pairs,
+            };
+            let n = particles.len();
+            let (mut a, mut b) = (vec![0.0_f32; n], vec![[0.0_f32; 3]; n]);
+            eq.density_rate_pairs(&context, &particles, &mut Vec::new(), &mut a);
+            eq.velocity_rate_pairs(&context, &particles, &mut Vec::new(), &mut b);
+            let bits: Vec<u32> = a
+                .iter()
+                .chain(b.iter().flatten())
+                .map(|v| v.to_bits())
+                .collect();
+            bits
+        };
+        let stored = rates(GradientStorage::Stored);
+        assert!(stored.iter().any(|&b| b != 0));
+        assert_eq!(stored, rates(GradientStorage::OnTheFly));
+    }
+
     #[test]
     fn auto_storage_keeps_small_lists_and_evaluates_large_ones() {
         use crate::neighbor::{GradientStorage, AUTO_STORED_MAX_BYTES};
