@@ -16,11 +16,12 @@ use crate::scalar::{dot, Real};
 /// evaluation at those positions (for the leap-frog: the velocity rate at the end of a
 /// step and the density rate at the start of the next).
 ///
-/// Memory: 4 bytes of index per pair, plus `D` scalars of gradient when the gradients
-/// are stored ([`GradientStorage`]). A list too large for the cache evaluates the
-/// gradients inside the rate loops instead, from the positions and the domain of the
-/// last [`update_gradients`](Self::update_gradients): the same values bit for bit, at
-/// less memory traffic.
+/// Memory: 8 bytes of indices per pair (`i` and `j`), plus `D` scalars of gradient when
+/// the gradients are stored ([`GradientStorage`]). A list whose gradients would take
+/// more than [`AUTO_STORED_MAX_BYTES`] evaluates them inside the rate loops instead,
+/// from the positions and the domain of the last
+/// [`update_gradients`](Self::update_gradients): the same values bit for bit, at less
+/// memory traffic.
 ///
 /// ```
 /// use sph_acoustics::*;
