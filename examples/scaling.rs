@@ -5,7 +5,18 @@
 //! cargo run --release --example scaling                          # serial
 //! cargo run --release --features parallel --example scaling -- --out out/scaling-par
 //! cargo run --release --example scaling -- --max-n 100000 --dims 2,3
+//! # the 2D/3D linearity check, 1e4..1e6, a few minutes:
+//! cargo run --release --example scaling -- --no-table1 --dims 2,3 --min-n 10000 --max-n-all-pairs 0
+//! # the parallel check (run the serial one just before, on the same machine):
+//! RAYON_NUM_THREADS=2 cargo run --release --features parallel --example scaling -- \
+//!     --no-table1 --dims 2,3 --min-n 100000 --max-n-all-pairs 0 --out out/scaling-par
+//! # stored gradients against gradients evaluated in the rate loops:
+//! cargo run --release --example scaling -- --no-table1 --no-steps --rates
 //! ```
+//!
+//! Time per step is the best of three timed runs: the thread's CPU time in a serial
+//! build (so that other jobs on a shared machine do not count, though their cache and
+//! memory traffic still does), wall time with `parallel`.
 //!
 //! The scene is a lattice of fluid particles (spacing 1 cm; h = 3.25 dx in 1D as in the
 //! paper, 1.3 dx in 2D and 3D) carrying a standing wave (`drho = A sin(k x)`), advanced
@@ -19,8 +30,9 @@ mod common;
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    AllPairs, CellList, LinearAcoustics, NeighborSearch, NoSource, Particles, Pipe1d, PlaneWave,
-    Role, SimulationBuilder, Trim,
+    permuted, spatial_order, AcousticEquations, AllPairs, CellList, CubicSpline, GradientStorage,
+    LinearAcoustics, NeighborList, NeighborSearch, NoSource, Open, PairContext, PairList,
+    Particles, Pipe1d, PlaneWave, Role, SimulationBuilder, Trim,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -45,9 +57,23 @@ struct Args {
     /// Repeats of each Table 1 run (the best wall time is reported).
     #[arg(long, default_value_t = 7)]
     repeats: usize,
+    /// Smallest number of particles of the scaling runs.
+    #[arg(long, default_value_t = 1_000)]
+    min_n: usize,
+    /// Time serial runs with the wall clock too (to compare with a parallel build).
+    #[arg(long)]
+    wall: bool,
     /// Skip the Table 1 section.
     #[arg(long)]
     no_table1: bool,
+    /// Skip the whole-step scaling runs (with `--rates`: only the rate comparison).
+    #[arg(long)]
+    no_steps: bool,
+    /// Also compare the rate loops with stored gradients and with gradients evaluated
+    /// on the fly (one gradient update and both rates, and both rates alone), per D
+    /// and N, interleaved, best of `--repeats`.
+    #[arg(long)]
+    rates: bool,
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
@@ -108,31 +134,230 @@ where
     let probe = Instant::now();
     sim.run(sim.t() + dt).expect("a stable run");
     let one = probe.elapsed().as_secs_f64().max(1e-9);
-    let steps = ((seconds / one).ceil() as u64).clamp(3, 2000);
-    let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
-    let wall = stats.wall_s();
+    // Three timed runs of `steps / 3` steps; the best time per step counts (thread CPU
+    // time in a serial build, wall time with `parallel`; see `Clock`).
+    let steps = ((seconds / one / 3.0).ceil() as u64).clamp(2, 700);
+    let mut step_s = f64::INFINITY;
+    let mut interactions_per_step = 0.0;
+    let mut total_steps = 0;
+    for _ in 0..3 {
+        let clock = Clock::now();
+        let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
+        let t = clock.seconds() / stats.steps as f64;
+        step_s = step_s.min(t);
+        interactions_per_step = stats.interactions as f64 / stats.steps as f64;
+        total_steps += stats.steps;
+    }
     Row {
         dim: D,
         search: name,
         n,
         pairs: sim.pairs().pair_count(),
-        steps: stats.steps,
+        steps: total_steps,
         build_s,
-        step_s: wall / stats.steps as f64,
-        interactions_per_s: stats.interactions as f64 / wall,
-        ns_per_particle_step: wall / stats.steps as f64 / n as f64 * 1e9,
+        step_s,
+        interactions_per_s: interactions_per_step / step_s,
+        ns_per_particle_step: step_s / n as f64 * 1e9,
     }
 }
 
-fn sizes(max_n: usize) -> Vec<usize> {
+fn sizes(min_n: usize, max_n: usize) -> Vec<usize> {
     [1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000]
         .into_iter()
-        .filter(|&n| n <= max_n)
+        .filter(|&n| n >= min_n && n <= max_n)
         .collect()
 }
 
+/// Set by `--wall`.
+static WALL_CLOCK: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Serial builds time with the thread's CPU time (preemption by other jobs on the
+/// shared machine is not counted; their cache and memory traffic still is), parallel
+/// builds with the wall clock.
+enum Clock {
+    Cpu(cpu_time::ThreadTime),
+    Wall(Instant),
+}
+
+impl Clock {
+    fn now() -> Self {
+        if cfg!(feature = "parallel") || WALL_CLOCK.load(std::sync::atomic::Ordering::Relaxed) {
+            Clock::Wall(Instant::now())
+        } else {
+            Clock::Cpu(cpu_time::ThreadTime::now())
+        }
+    }
+
+    fn seconds(&self) -> f64 {
+        match self {
+            Clock::Cpu(t) => t.elapsed().as_secs_f64(),
+            Clock::Wall(t) => t.elapsed().as_secs_f64(),
+        }
+    }
+}
+
+/// One line of the rate comparison: ns per pair of one gradient update plus both rates
+/// (moving particles) and of both rates alone (particles at rest), with stored
+/// gradients and with gradients evaluated in the rate loops.
+fn compare_rates<const D: usize>(n: usize, repeats: usize) {
+    let dx = 0.01;
+    let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
+    let mut particles = lattice::<D>(n, dx);
+    {
+        // Some velocity, so that the density rate is not trivially zero.
+        let f = particles.fields_mut();
+        for (m, u) in f.u.iter_mut().enumerate() {
+            u[0] = 1e-3 * ((m % 17) as f64 - 8.0);
+        }
+    }
+    let eq = LinearAcoustics::new(1.0, 340.0).expect("valid equations");
+    let mut full = NeighborList::new();
+    CellList::new().find(particles.x(), 2.0 * h * 1.05, &mut full);
+    let lists: Vec<PairList<f64, D>> = [GradientStorage::Stored, GradientStorage::OnTheFly]
+        .into_iter()
+        .map(|storage| {
+            let mut pairs = PairList::with_storage(storage);
+            pairs.build(&full, particles.role());
+            pairs
+        })
+        .collect();
+    let len = particles.len();
+    let mut scratch = Vec::new();
+    let mut drho_rate = vec![0.0; len];
+    let mut u_rate = vec![[0.0; D]; len];
+    let reps = ((2e7 / (lists[0].pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
+    let mut best = [[f64::INFINITY; 2]; 2];
+    let mut check = [0.0; 2];
+    for _ in 0..repeats.max(1) {
+        for (v, pairs) in lists.iter().enumerate() {
+            let mut pairs = pairs.clone();
+            for (moving, best) in best[v].iter_mut().enumerate() {
+                let moving = moving == 0;
+                pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+                let start = Clock::now();
+                for _ in 0..reps {
+                    if moving {
+                        pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+                    }
+                    let context = PairContext {
+                        kernel: &CubicSpline,
+                        h,
+                        neighbors: &full,
+                        pairs: &pairs,
+                    };
+                    eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut u_rate);
+                    eq.density_rate_pairs(&context, &particles, &mut scratch, &mut drho_rate);
+                }
+                let t = start.seconds() / reps as f64;
+                *best = best.min(t);
+                check[v] = drho_rate.iter().map(|r| r.abs()).sum::<f64>()
+                    + u_rate.iter().flatten().map(|r| r.abs()).sum::<f64>();
+            }
+        }
+    }
+    let per_pair = |t: f64| t / lists[0].pair_count().max(1) as f64 * 1e9;
+    println!(
+        "rates D={D} N={len:>8} pairs={:>9} stored_bytes={:>10} moving_stored_ns_per_pair={:.3} \
+         moving_fly_ns_per_pair={:.3} static_stored_ns_per_pair={:.3} static_fly_ns_per_pair={:.3} \
+         same_rates={}",
+        lists[0].pair_count(),
+        lists[0].pair_count() * D * 8,
+        per_pair(best[0][0]),
+        per_pair(best[1][0]),
+        per_pair(best[0][1]),
+        per_pair(best[1][1]),
+        check[0] == check[1],
+    );
+}
+
+/// ns per pair of one gradient update and both rates (`GradientStorage::Auto`) for
+/// `particles`, best of `repeats`.
+fn time_rates<const D: usize>(
+    particles: &Particles<f64, D>,
+    h: f64,
+    repeats: usize,
+) -> (f64, usize) {
+    let eq = LinearAcoustics::new(1.0, 340.0).expect("valid equations");
+    let mut full = NeighborList::new();
+    CellList::new().find(particles.x(), 2.0 * h * 1.05, &mut full);
+    let mut pairs = PairList::new();
+    pairs.build(&full, particles.role());
+    let len = particles.len();
+    let mut scratch = Vec::new();
+    let mut drho_rate = vec![0.0; len];
+    let mut u_rate = vec![[0.0; D]; len];
+    let reps = ((2e7 / (pairs.pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats.max(1) {
+        let start = Clock::now();
+        for _ in 0..reps {
+            pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+            let context = PairContext {
+                kernel: &CubicSpline,
+                h,
+                neighbors: &full,
+                pairs: &pairs,
+            };
+            eq.velocity_rate_pairs(&context, particles, &mut scratch, &mut u_rate);
+            eq.density_rate_pairs(&context, particles, &mut scratch, &mut drho_rate);
+        }
+        best = best.min(start.seconds() / reps as f64);
+    }
+    (
+        best / pairs.pair_count().max(1) as f64 * 1e9,
+        pairs.pair_count(),
+    )
+}
+
+/// The lattice in a random order, then in `spatial_order` (cells of h / 2), then in
+/// lattice order: ns per pair of one gradient update and both rates.
+fn compare_order<const D: usize>(n: usize, repeats: usize) {
+    let dx = 0.01;
+    let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
+    let lattice = lattice::<D>(n, dx);
+    let len = lattice.len();
+    // A deterministic shuffle.
+    let mut order: Vec<usize> = (0..len).collect();
+    let mut state = 17u64;
+    for i in (1..len).rev() {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        order.swap(i, (state >> 33) as usize % (i + 1));
+    }
+    let reorder = |p: &Particles<f64, D>, order: &[usize]| {
+        Particles::new(
+            permuted(p.x(), order),
+            permuted(p.u(), order),
+            permuted(p.drho(), order),
+            permuted(p.mass(), order),
+            permuted(p.role(), order),
+        )
+        .expect("a valid permutation")
+    };
+    let shuffled = reorder(&lattice, &order);
+    let (t_shuffled, pairs) = time_rates(&shuffled, h, repeats);
+    // Cells of about the particle spacing: measured faster than cells of the search
+    // radius (2D, 1e5: 5.5 against 7.4 ns per pair), as rows then follow the lattice.
+    let cell_order = spatial_order(shuffled.x(), 0.5 * h).expect("a valid cell");
+    let ordered = reorder(&shuffled, &cell_order);
+    let (t_ordered, _) = time_rates(&ordered, h, repeats);
+    let (t_lattice, _) = time_rates(&lattice, h, repeats);
+    println!(
+        "order D={D} N={len:>8} pairs={pairs:>9} shuffled_ns_per_pair={t_shuffled:.3} \
+         spatial_order_ns_per_pair={t_ordered:.3} lattice_order_ns_per_pair={t_lattice:.3}"
+    );
+}
+
+fn run_rates<const D: usize>(args: &Args) {
+    for n in sizes(args.min_n, args.max_n) {
+        compare_rates::<D>(n, args.repeats);
+        compare_order::<D>(n, args.repeats);
+    }
+}
+
 fn run_dim<const D: usize>(args: &Args, rows: &mut Vec<Row>) {
-    for n in sizes(args.max_n) {
+    for n in sizes(args.min_n, args.max_n) {
         let row = measure::<D, _>(CellList::new(), "cell", n, args.seconds);
         report(&row);
         rows.push(row);
@@ -326,6 +551,7 @@ fn table1(repeats: usize) {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    WALL_CLOCK.store(args.wall, std::sync::atomic::Ordering::Relaxed);
     let start = Instant::now();
     if !args.no_table1 {
         table1(args.repeats);
@@ -338,8 +564,21 @@ fn main() -> ExitCode {
     } else {
         1
     };
+    if args.rates {
+        for &dim in &args.dims {
+            match dim {
+                1 => run_rates::<1>(&args),
+                2 => run_rates::<2>(&args),
+                3 => run_rates::<3>(&args),
+                _ => {}
+            }
+        }
+    }
     let mut rows = Vec::new();
     for &dim in &args.dims {
+        if args.no_steps {
+            break;
+        }
         match dim {
             1 => run_dim::<1>(&args, &mut rows),
             2 => run_dim::<2>(&args, &mut rows),
