@@ -351,6 +351,11 @@ unsafe fn gradients_dispatch<T, const D: usize, K, B>(
 {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F; the rest is forwarded from the caller.
+            unsafe { gradients_avx512(kernel, h, domain, x, firsts, indices, gradients) };
+            return;
+        }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2; the rest is forwarded from the caller.
             unsafe { gradients_avx2(kernel, h, domain, x, firsts, indices, gradients) };
@@ -393,6 +398,29 @@ unsafe fn gradients_flat<T, const D: usize, K, B>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn gradients_avx2<T, const D: usize, K, B>(
+    kernel: &K,
+    h: T,
+    domain: &B,
+    x: &[[T; D]],
+    firsts: &[u32],
+    indices: &[u32],
+    gradients: &mut [[T; D]],
+) where
+    T: Real,
+    K: Kernel<T, D>,
+    B: Domain<T, D>,
+{
+    // SAFETY: forwarded from the caller.
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) }
+}
+
+/// [`gradients_flat`] compiled for AVX-512F.
+///
+/// # Safety
+/// As [`gradients_flat`], and the CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn gradients_avx512<T, const D: usize, K, B>(
     kernel: &K,
     h: T,
     domain: &B,
