@@ -46,30 +46,33 @@ impl<T: Real, const D: usize> Kernel<T, D> for CubicSpline {
 
     #[inline(always)]
     fn value(&self, r: T, h: T) -> T {
-        let q = r / h;
         let two = T::of(2.0);
+        // Compare with 2h itself: r * (1/h) can round to either side of 2.
+        if r >= two * h {
+            return T::zero();
+        }
+        let q = r * h.recip();
         let f = if q < T::one() {
             T::one() - T::of(1.5) * q * q + T::of(0.75) * q * q * q
-        } else if q < two {
-            let s = two - q;
-            T::of(0.25) * s * s * s
         } else {
-            T::zero()
+            let s = (two - q).max(T::zero());
+            T::of(0.25) * s * s * s
         };
         Self::sigma::<T, D>() / powi_d::<T, D>(h) * f
     }
 
     #[inline(always)]
     fn dw_dr(&self, r: T, h: T) -> T {
-        let q = r / h;
         let two = T::of(2.0);
+        if r >= two * h {
+            return T::zero();
+        }
+        let q = r * h.recip();
         let df = if q < T::one() {
             (T::of(-3.0) + T::of(2.25) * q) * q
-        } else if q < two {
-            let s = two - q;
-            T::of(-0.75) * s * s
         } else {
-            T::zero()
+            let s = (two - q).max(T::zero());
+            T::of(-0.75) * s * s
         };
         Self::sigma::<T, D>() / (powi_d::<T, D>(h) * h) * df
     }

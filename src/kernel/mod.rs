@@ -40,6 +40,10 @@ pub(crate) fn powi_d<T: Real, const D: usize>(h: T) -> T {
 /// `value` and `dw_dr` must be zero for `r >= support_radius(h)`. Kernels are `Sync`
 /// (shared between threads by the `parallel` feature); any plain-data kernel is.
 ///
+/// The crate's kernels form `q = r * h.recip()` rather than `r / h`: inlined into a
+/// pair loop the reciprocal is hoisted, so the loop multiplies instead of dividing once
+/// per pair (division throughput bounds the gradient pass otherwise).
+///
 /// # Example: a user-defined kernel, run through the crate's checker
 ///
 /// ```

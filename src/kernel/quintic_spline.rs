@@ -49,7 +49,7 @@ impl<T: Real, const D: usize> Kernel<T, D> for QuinticSpline {
         if r >= T::of(3.0) * h {
             return T::zero();
         }
-        let q = r / h;
+        let q = r * h.recip();
         let mut f = T::zero();
         for (offset, weight) in [(3.0, 1.0), (2.0, -6.0), (1.0, 15.0)] {
             let s = T::of(offset) - q;
@@ -65,7 +65,7 @@ impl<T: Real, const D: usize> Kernel<T, D> for QuinticSpline {
         if r >= T::of(3.0) * h {
             return T::zero();
         }
-        let q = r / h;
+        let q = r * h.recip();
         let mut df = T::zero();
         for (offset, weight) in [(3.0, -5.0), (2.0, 30.0), (1.0, -75.0)] {
             let s = T::of(offset) - q;

@@ -40,11 +40,12 @@ impl<T: Real, const D: usize> Kernel<T, D> for WendlandC2 {
 
     #[inline(always)]
     fn value(&self, r: T, h: T) -> T {
-        let q = r / h;
-        if q >= T::of(2.0) {
+        // Compare with 2h itself: r * (1/h) can round to either side of 2.
+        if r >= T::of(2.0) * h {
             return T::zero();
         }
-        let s = T::one() - T::of(0.5) * q;
+        let q = r * h.recip();
+        let s = (T::one() - T::of(0.5) * q).max(T::zero());
         let f = if D == 1 {
             s * s * s * (T::one() + T::of(1.5) * q)
         } else {
@@ -56,11 +57,12 @@ impl<T: Real, const D: usize> Kernel<T, D> for WendlandC2 {
 
     #[inline(always)]
     fn dw_dr(&self, r: T, h: T) -> T {
-        let q = r / h;
-        if q >= T::of(2.0) {
+        // Compare with 2h itself: r * (1/h) can round to either side of 2.
+        if r >= T::of(2.0) * h {
             return T::zero();
         }
-        let s = T::one() - T::of(0.5) * q;
+        let q = r * h.recip();
+        let s = (T::one() - T::of(0.5) * q).max(T::zero());
         let df = if D == 1 {
             T::of(-3.0) * q * s * s
         } else {
@@ -106,11 +108,12 @@ impl<T: Real, const D: usize> Kernel<T, D> for WendlandC4 {
 
     #[inline(always)]
     fn value(&self, r: T, h: T) -> T {
-        let q = r / h;
-        if q >= T::of(2.0) {
+        // Compare with 2h itself: r * (1/h) can round to either side of 2.
+        if r >= T::of(2.0) * h {
             return T::zero();
         }
-        let s = T::one() - T::of(0.5) * q;
+        let q = r * h.recip();
+        let s = (T::one() - T::of(0.5) * q).max(T::zero());
         let s2 = s * s;
         let f = if D == 1 {
             s2 * s2 * s * (T::one() + T::of(2.5) * q + T::of(2.0) * q * q)
@@ -122,11 +125,12 @@ impl<T: Real, const D: usize> Kernel<T, D> for WendlandC4 {
 
     #[inline(always)]
     fn dw_dr(&self, r: T, h: T) -> T {
-        let q = r / h;
-        if q >= T::of(2.0) {
+        // Compare with 2h itself: r * (1/h) can round to either side of 2.
+        if r >= T::of(2.0) * h {
             return T::zero();
         }
-        let s = T::one() - T::of(0.5) * q;
+        let q = r * h.recip();
+        let s = (T::one() - T::of(0.5) * q).max(T::zero());
         let s2 = s * s;
         let df = if D == 1 {
             T::of(-3.5) * q * s2 * s2 * (T::one() + T::of(2.0) * q)
