@@ -161,11 +161,22 @@ fn walls_bound_the_fluid_and_must_not_cut_a_particle() {
         "{err:?}"
     );
 
-    // Two walls meeting at a corner within the kernel support: refused once h is known.
+    // Two perpendicular walls meeting at a corner: MirrorWalls adds the corner images,
+    // so the scene is accepted.
     let parts = LatticeScene::new(square(), 0.1, 1.0)
         .unwrap()
         .wall(Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap())
         .wall(Wall::rigid([0.0, 0.0], [0.0, 1.0]).unwrap())
+        .parts(strict(1.0))
+        .unwrap();
+    assert_eq!(parts.equations.corners().len(), 1);
+    parts.into_builder(NoSource, 0.13, 1e-5).unwrap();
+    // Two parallel walls closer than two kernel supports (a thin gap) would need images
+    // of images: refused once h is known.
+    let parts = LatticeScene::new(square(), 0.1, 1.0)
+        .unwrap()
+        .wall(Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap())
+        .wall(Wall::rigid([0.3, 0.0], [-1.0, 0.0]).unwrap())
         .parts(strict(1.0))
         .unwrap();
     let err = parts.into_builder(NoSource, 0.13, 1e-5).unwrap_err();

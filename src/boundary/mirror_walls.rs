@@ -54,7 +54,7 @@ pub struct MirrorWalls<E, T, const D: usize> {
 }
 
 /// Whether two unit normals are perpendicular (to round-off).
-fn perpendicular<T: Real, const D: usize>(a: &Wall<T, D>, b: &Wall<T, D>) -> bool {
+pub(crate) fn perpendicular<T: Real, const D: usize>(a: &Wall<T, D>, b: &Wall<T, D>) -> bool {
     dot(&a.normal(), &b.normal()).as_f64().abs() < 1e-9
 }
 

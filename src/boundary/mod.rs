@@ -13,7 +13,7 @@
 //! - [`Sponge`] damps `drho` and `u` at rates `sigma(x)` rising smoothly over a
 //!   [`SpongeLayer`], a non-reflecting end.
 
-mod mirror_walls;
+pub(crate) mod mirror_walls;
 mod sponge;
 mod wall;
 

@@ -151,7 +151,8 @@ impl<T: Real, const D: usize> LayerSet<T, D> for SpongeLayers<T, D> {
 /// at least one fluid particle ([`Error::EmptyDomain`]); every sponge layer over at
 /// least one fluid particle; a periodic box only for a box fill. With `h` and `dt`
 /// ([`SceneParts::into_builder`]): no particle within the kernel support of two walls
-/// (corners need images of images, which [`MirrorWalls`] does not add) and
+/// that are not perpendicular ([`MirrorWalls`] adds the images of perpendicular corners
+/// only) and
 /// `sigma_max dt <= 1` for every sponge layer.
 ///
 /// # Example: a 2D duct, driven at one end, absorbing at the other
@@ -612,8 +613,9 @@ impl<T: Real, const D: usize, E, B> SceneParts<T, D, E, B> {
     }
 
     /// Checks the parts against the kernel support `support` (m) and the time step `dt`
-    /// (s): no fluid particle within `support` of two walls (a corner or a thin gap,
-    /// where single mirror images do not complete the support), and
+    /// (s): no fluid particle within `support` of two walls that are not perpendicular
+    /// (a thin gap or an oblique corner, where the mirror images, corner images
+    /// included, do not complete the support), and
     /// `sigma_max dt <= 1` for every sponge layer (the explicit damping's limit).
     pub fn check(&self, support: T, dt: T) -> Result<()> {
         positive("support", support.as_f64())?;
@@ -624,18 +626,25 @@ impl<T: Real, const D: usize, E, B> SceneParts<T, D, E, B> {
                 if role[i] != Role::Fluid {
                     continue;
                 }
-                let near = self
+                let near: Vec<&Wall<T, D>> = self
                     .walls
                     .iter()
                     .filter(|w| w.signed_distance(xi) < support)
-                    .count();
-                if near >= 2 {
+                    .collect();
+                // Perpendicular walls meet at corners, whose images MirrorWalls adds;
+                // any other pair (a thin gap, an oblique corner) would need more.
+                let covered = near.iter().enumerate().all(|(a, wa)| {
+                    near[a + 1..]
+                        .iter()
+                        .all(|wb| crate::boundary::mirror_walls::perpendicular(wa, wb))
+                });
+                if !covered {
                     return Err(Error::InvalidParameter {
                         name: "walls",
                         value: support.as_f64(),
                         reason: "a particle lies within the kernel support (value) of two \
-                                 walls: corners and gaps under two supports need images of \
-                                 images, which MirrorWalls does not add",
+                                 walls that are not perpendicular: thin gaps and oblique \
+                                 corners need images of images, which MirrorWalls does not add",
                     });
                 }
             }
