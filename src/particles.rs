@@ -118,6 +118,34 @@ impl<T: Real, const D: usize> Particles<T, D> {
         )
     }
 
+    /// The particles at `indices`, in that order (a subset, a reordering, or both):
+    /// particle `k` of the result is particle `indices[k]` of `self`. Errors if an
+    /// index is out of range.
+    ///
+    /// ```
+    /// use sph_acoustics::{Particles, Role};
+    /// let p = Particles::<f64, 1>::at_rest(vec![[0.0], [1.0], [2.0]], 1.0, vec![Role::Fluid; 3]).unwrap();
+    /// assert_eq!(p.select(&[2, 0]).unwrap().x(), &[[2.0], [0.0]]);
+    /// assert!(p.select(&[3]).is_err());
+    /// ```
+    pub fn select(&self, indices: &[usize]) -> Result<Self> {
+        if let Some(&bad) = indices.iter().find(|&&i| i >= self.len()) {
+            return Err(Error::InvalidParameter {
+                name: "indices",
+                value: bad as f64,
+                reason: "must be below the number of particles",
+            });
+        }
+        let pick = |v: &[[T; D]]| indices.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        Self::new(
+            pick(&self.x),
+            pick(&self.u),
+            indices.iter().map(|&i| self.drho[i]).collect(),
+            indices.iter().map(|&i| self.mass[i]).collect(),
+            indices.iter().map(|&i| self.role[i]).collect(),
+        )
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.x.len()

@@ -400,6 +400,7 @@ struct BuilderSettings<T> {
     check_interval: u64,
     safety: Safety,
     trim: Trim<T>,
+    spatial_order: bool,
 }
 
 impl<T: Real, const D: usize, E, S>
@@ -423,6 +424,7 @@ impl<T: Real, const D: usize, E, S>
                 check_interval: 16,
                 safety: Safety::default(),
                 trim: Trim::none(),
+                spatial_order: false,
             },
         }
     }
@@ -510,6 +512,18 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// none); [`Simulation::original_indices`] maps the kept particles to the input.
     pub fn trim(mut self, trim: Trim<T>) -> Self {
         self.settings.trim = trim;
+        self
+    }
+
+    /// Sorts the particles into a cache-friendly order when the simulation is built
+    /// ([`spatial_order`](crate::spatial_order) with cells of `h / 2`: neighbours in
+    /// space become neighbours in memory); default off, since scenes built on a lattice
+    /// already are. [`Simulation::original_indices`] maps the sorted particles to the
+    /// input. Pays for particles given in an arbitrary order: a shuffled lattice costs
+    /// up to 7x per pair at 1e6 particles, and 0-10 % more than lattice order once
+    /// sorted (`docs/performance.md`).
+    pub fn spatial_order(mut self, on: bool) -> Self {
+        self.settings.spatial_order = on;
         self
     }
 
@@ -604,11 +618,17 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             }
         }
         let untrimmed = self.particles.len();
-        let (particles, original_indices) = self.settings.trim.apply(
+        let (mut particles, mut original_indices) = self.settings.trim.apply(
             self.particles,
             self.kernel.support_radius(self.settings.h) + skin,
             &self.domain,
         )?;
+        if self.settings.spatial_order {
+            let order =
+                crate::neighbor::spatial_order(particles.x(), self.settings.h * T::of(0.5))?;
+            particles = particles.select(&order)?;
+            original_indices = crate::neighbor::permuted(&original_indices, &order);
+        }
         let mut system = SphSystem {
             particles,
             kernel: self.kernel,

@@ -132,14 +132,7 @@ impl<T: Real> Trim<T> {
         if kept.len() == n {
             return Ok((particles, kept));
         }
-        let pick = |v: &[[T; D]]| kept.iter().map(|&i| v[i]).collect::<Vec<_>>();
-        let trimmed = Particles::new(
-            pick(particles.x()),
-            pick(particles.u()),
-            kept.iter().map(|&i| particles.drho()[i]).collect(),
-            kept.iter().map(|&i| particles.mass()[i]).collect(),
-            kept.iter().map(|&i| particles.role()[i]).collect(),
-        )?;
+        let trimmed = particles.select(&kept)?;
         if trimmed.fluid_count() == 0 {
             return Err(Error::EmptyDomain {
                 what: "trimming left no fluid particle",
