@@ -25,7 +25,7 @@ use std::time::Instant;
 
 /// Phase speed of a travelling sine wave against resolution.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Smoothing kernel.
     #[arg(long, value_enum, default_value_t = KernelName::Cubic)]

@@ -25,7 +25,7 @@ use std::time::Instant;
 
 /// Interference of two coherent sources at the ends of a pipe.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Particle spacing dx (m).
     #[arg(long, default_value_t = 0.000625, allow_negative_numbers = true)]

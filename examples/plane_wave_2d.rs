@@ -29,7 +29,7 @@ use std::time::Instant;
 
 /// A plane wave at an angle in a periodic box.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Particle spacing dx (m); the wavelength is 1 m.
     #[arg(long, default_value_t = 0.025, allow_negative_numbers = true)]

@@ -31,7 +31,7 @@ use std::time::Instant;
 
 /// A point-like source in open 2D or 3D space against the exact radiated field.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Dimension: 2 or 3.
     #[arg(long, allow_negative_numbers = true)]

@@ -39,7 +39,7 @@ enum End {
 
 /// Reflection of a Gaussian pulse from the end of a pipe.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// The end the pulse meets.
     #[arg(long, value_enum, default_value_t = End::Rigid)]

@@ -40,7 +40,7 @@ use std::time::Instant;
 
 /// Measures the cost per step against N.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Largest number of particles.
     #[arg(long, default_value_t = 1_000_000)]

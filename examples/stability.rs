@@ -24,7 +24,7 @@ use std::time::Instant;
 
 /// Runs the stiff and extreme suite and prints its table.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Output folder for stability.csv.
     #[arg(long, default_value = "out/stability")]

@@ -33,7 +33,7 @@ use std::time::Instant;
 
 /// Frequency of the first mode of a closed pipe.
 #[derive(Debug, Parser)]
-#[command(about, long_about = None)]
+#[command(long_about = None)]
 struct Args {
     /// Particle spacing dx (m).
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
