@@ -37,7 +37,9 @@ use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
 use crate::kernel::{CubicSpline, Kernel};
-use crate::neighbor::{AllPairs, Domain, NeighborList, NeighborSearch, Open, PairList};
+use crate::neighbor::{
+    AllPairs, Domain, GradientStorage, NeighborList, NeighborSearch, Open, PairList,
+};
 use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, sub, Real};
 use crate::source::{PlaneWave, Source};
@@ -401,6 +403,7 @@ struct BuilderSettings<T> {
     safety: Safety,
     trim: Trim<T>,
     spatial_order: bool,
+    gradient_storage: GradientStorage,
 }
 
 impl<T: Real, const D: usize, E, S>
@@ -425,6 +428,7 @@ impl<T: Real, const D: usize, E, S>
                 safety: Safety::default(),
                 trim: Trim::none(),
                 spatial_order: false,
+                gradient_storage: GradientStorage::Auto,
             },
         }
     }
@@ -524,6 +528,18 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// sorted (`docs/performance.md`).
     pub fn spatial_order(mut self, on: bool) -> Self {
         self.settings.spatial_order = on;
+        self
+    }
+
+    /// Whether the pair list stores its kernel gradients or the rate loops evaluate
+    /// them ([`GradientStorage`]; default [`GradientStorage::Auto`], which stores them
+    /// up to [`AUTO_STORED_MAX_BYTES`](crate::AUTO_STORED_MAX_BYTES)). The rates are
+    /// bitwise the same either way; only the cost differs. A scene whose particles do
+    /// not move computes stored gradients once, so [`GradientStorage::Stored`] pays for
+    /// it at any size that fits in memory (2D, 1e6 particles: 6.2 against 8.9 ns per
+    /// pair, `docs/performance.md`).
+    pub fn gradient_storage(mut self, storage: GradientStorage) -> Self {
+        self.settings.gradient_storage = storage;
         self
     }
 
@@ -636,7 +652,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             search: self.search,
             domain: self.domain,
             neighbors: NeighborList::new(),
-            pairs: PairList::new(),
+            pairs: PairList::with_storage(self.settings.gradient_storage),
             gradients_valid: false,
             scratch: Vec::new(),
             skin,
