@@ -217,6 +217,51 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
         }
         pairs
     }
+
+    /// Adds the image terms of the density rate to `out`; returns the image visits.
+    fn add_density_images<K: Kernel<T, D>>(
+        &self,
+        kernel: &K,
+        h: T,
+        particles: &Particles<T, D>,
+        neighbors: &NeighborList,
+        out: &mut [T],
+    ) -> u64
+    where
+        E: PairwiseEquations<T, D>,
+    {
+        if self.walls.is_empty() {
+            return 0;
+        }
+        let inner = &self.inner;
+        self.for_each_image(kernel, h, particles, neighbors, |i, a, b, grad| {
+            out[i] = out[i] + inner.density_pair(a, b, grad);
+        })
+    }
+
+    /// Adds the image terms of the velocity rate to `out`; returns the image visits.
+    fn add_velocity_images<K: Kernel<T, D>>(
+        &self,
+        kernel: &K,
+        h: T,
+        particles: &Particles<T, D>,
+        neighbors: &NeighborList,
+        out: &mut [[T; D]],
+    ) -> u64
+    where
+        E: PairwiseEquations<T, D>,
+    {
+        if self.walls.is_empty() {
+            return 0;
+        }
+        let inner = &self.inner;
+        self.for_each_image(kernel, h, particles, neighbors, |i, a, b, grad| {
+            let term = inner.velocity_pair(a, b, grad);
+            for k in 0..D {
+                out[i][k] = out[i][k] + term[k];
+            }
+        })
+    }
 }
 
 impl<E, T, const D: usize> AcousticEquations<T, D> for MirrorWalls<E, T, D>
@@ -241,17 +286,9 @@ where
         neighbors: &NeighborList,
         out: &mut [T],
     ) -> u64 {
-        let direct = self
-            .inner
-            .density_rate(kernel, h, particles, neighbors, out);
-        if self.walls.is_empty() {
-            return direct;
-        }
-        let inner = &self.inner;
-        direct
-            + self.for_each_image(kernel, h, particles, neighbors, |i, a, b, grad| {
-                out[i] = out[i] + inner.density_pair(a, b, grad);
-            })
+        self.inner
+            .density_rate(kernel, h, particles, neighbors, out)
+            + self.add_density_images(kernel, h, particles, neighbors, out)
     }
 
     fn velocity_rate<K: Kernel<T, D>>(
@@ -262,20 +299,9 @@ where
         neighbors: &NeighborList,
         out: &mut [[T; D]],
     ) -> u64 {
-        let direct = self
-            .inner
-            .velocity_rate(kernel, h, particles, neighbors, out);
-        if self.walls.is_empty() {
-            return direct;
-        }
-        let inner = &self.inner;
-        direct
-            + self.for_each_image(kernel, h, particles, neighbors, |i, a, b, grad| {
-                let term = inner.velocity_pair(a, b, grad);
-                for k in 0..D {
-                    out[i][k] = out[i][k] + term[k];
-                }
-            })
+        self.inner
+            .velocity_rate(kernel, h, particles, neighbors, out)
+            + self.add_velocity_images(kernel, h, particles, neighbors, out)
     }
 
     /// The inner equations' pair-list rates (each pair once, stored gradients) plus the
@@ -288,23 +314,10 @@ where
         scratch: &mut Vec<T>,
         out: &mut [T],
     ) -> u64 {
-        let direct = self
-            .inner
-            .density_rate_pairs(context, particles, scratch, out);
-        if self.walls.is_empty() {
-            return direct;
-        }
-        let inner = &self.inner;
-        direct
-            + self.for_each_image(
-                context.kernel,
-                context.h,
-                particles,
-                context.neighbors,
-                |i, a, b, grad| {
-                    out[i] = out[i] + inner.density_pair(a, b, grad);
-                },
-            )
+        let (kernel, h, neighbors) = (context.kernel, context.h, context.neighbors);
+        self.inner
+            .density_rate_pairs(context, particles, scratch, out)
+            + self.add_density_images(kernel, h, particles, neighbors, out)
     }
 
     /// The velocity rate from the pair list plus the image terms; see
@@ -316,26 +329,10 @@ where
         scratch: &mut Vec<T>,
         out: &mut [[T; D]],
     ) -> u64 {
-        let direct = self
-            .inner
-            .velocity_rate_pairs(context, particles, scratch, out);
-        if self.walls.is_empty() {
-            return direct;
-        }
-        let inner = &self.inner;
-        direct
-            + self.for_each_image(
-                context.kernel,
-                context.h,
-                particles,
-                context.neighbors,
-                |i, a, b, grad| {
-                    let term = inner.velocity_pair(a, b, grad);
-                    for k in 0..D {
-                        out[i][k] = out[i][k] + term[k];
-                    }
-                },
-            )
+        let (kernel, h, neighbors) = (context.kernel, context.h, context.neighbors);
+        self.inner
+            .velocity_rate_pairs(context, particles, scratch, out)
+            + self.add_velocity_images(kernel, h, particles, neighbors, out)
     }
 }
 
