@@ -60,6 +60,26 @@ fn moved_past<T: Real, const D: usize>(x: &[[T; D]], x0: &[[T; D]], limit: T) ->
     })
 }
 
+/// `block` (drift and skin test) over blocks of [`MOVE_BLOCK`] particles, in order:
+/// whether some block reports a particle past the limit.
+#[inline(always)]
+fn drift_serial<T, const D: usize>(
+    x: &mut [[T; D]],
+    u: &[[T; D]],
+    x0: &[[T; D]],
+    block: impl Fn(&mut [[T; D]], &[[T; D]], &[[T; D]]) -> bool,
+) -> bool {
+    let mut moved_too_far = false;
+    for ((x, u), x0) in x
+        .chunks_mut(MOVE_BLOCK)
+        .zip(u.chunks(MOVE_BLOCK))
+        .zip(x0.chunks(MOVE_BLOCK))
+    {
+        moved_too_far |= block(x, u, x0);
+    }
+    moved_too_far
+}
+
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunStats {
@@ -280,20 +300,30 @@ where
     fn drift(&mut self, dt: T) {
         let limit = self.rebuild_limit();
         let fields = self.particles.fields_mut();
-        let mut moved_too_far = false;
-        for ((x, u), x0) in fields
-            .x
-            .chunks_mut(MOVE_BLOCK)
-            .zip(fields.u.chunks(MOVE_BLOCK))
-            .zip(self.x_at_build.chunks(MOVE_BLOCK))
-        {
+        let block = |x: &mut [[T; D]], u: &[[T; D]], x0: &[[T; D]]| {
             for (x, u) in x.iter_mut().zip(u) {
                 for k in 0..D {
                     x[k] = x[k] + dt * u[k];
                 }
             }
-            moved_too_far |= moved_past(x, x0, limit);
-        }
+            moved_past(x, x0, limit)
+        };
+        #[cfg(feature = "parallel")]
+        let moved_too_far = if fields.x.len() >= crate::integrator::PARALLEL_MIN_PARTICLES {
+            use rayon::prelude::*;
+            // An `or` over the blocks: the same answer in any order.
+            fields
+                .x
+                .par_chunks_mut(MOVE_BLOCK)
+                .zip(fields.u.par_chunks(MOVE_BLOCK))
+                .zip(self.x_at_build.par_chunks(MOVE_BLOCK))
+                .map(|((x, u), x0)| block(x, u, x0))
+                .reduce(|| false, |a, b| a | b)
+        } else {
+            drift_serial(fields.x, fields.u, &self.x_at_build, block)
+        };
+        #[cfg(not(feature = "parallel"))]
+        let moved_too_far = drift_serial(fields.x, fields.u, &self.x_at_build, block);
         self.gradients_valid = false;
         if moved_too_far {
             self.rebuild_neighbors();

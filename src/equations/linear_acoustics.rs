@@ -6,6 +6,7 @@ use crate::kernel::Kernel;
 use crate::neighbor::{gradient, Domain, NeighborList, Open};
 use crate::particles::{Particles, Role};
 use crate::scalar::{dot, sub, Real};
+use core::ops::Range;
 
 /// Binds `$g` to the gradient source of `$pairs` (stored, or evaluated in open space or
 /// in the list's periodic box) and evaluates `$body` with it.
@@ -252,63 +253,33 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         );
         let n = particles.len();
         // m_k / rho_k of every particle.
-        scratch.clear();
-        scratch.extend((0..n).map(|k| mass[k] / self.density(drho[k])));
+        let volume = |k: usize| mass[k] / self.density(drho[k]);
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         let (kernel, h) = (context.kernel, context.h);
         #[cfg(feature = "parallel")]
         if use_parallel(pairs.pair_count()) {
+            use rayon::prelude::*;
+            scratch.resize(n, T::zero());
+            scratch
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, v)| *v = volume(k));
             with_gradients!(pairs, kernel, h, x, g => {
                 parallel::density_rate(self, g, particles, pairs, scratch, out)
             });
             return pairs.fluid_entries();
         }
+        scratch.clear();
+        scratch.extend((0..n).map(volume));
         let volume = &scratch[..n];
         out.fill(T::zero());
-        if pairs.gradients_stored() {
-            // The stored path as it was (a flat loop measured faster than the blocked
-            // one with a single block: Table 1 0.24 s against 0.26 s of CPU).
-            let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
-            let mut e = 0;
-            for i in 0..n {
-                let end = offsets[i + 1];
-                if e == end {
-                    continue;
-                }
-                let (ui, vi) = (u[i], volume[i]);
-                let mut sum_i = out[i];
-                while e < end {
-                    // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
-                    // `PairList::build` guarantees every index is `< pairs.len() == n`, the
-                    // length of `u`, `volume` and `out`.
-                    let (j, grad, uj, vj) = unsafe {
-                        let j = *indices.get_unchecked(e) as usize;
-                        (
-                            j,
-                            grads.get_unchecked(e),
-                            u.get_unchecked(j),
-                            *volume.get_unchecked(j),
-                        )
-                    };
-                    let s = dot_nonzero(&sub(&ui, uj), grad);
-                    sum_i = sum_i + vj * s;
-                    // SAFETY: as above, `j < n`.
-                    let out_j = unsafe { out.get_unchecked_mut(j) };
-                    *out_j = *out_j + vi * s;
-                    e += 1;
-                }
-                out[i] = sum_i;
-            }
-        } else {
-            // SAFETY: `PairList::build` guarantees every stored index is `< pairs.len()
-            // == n`, the length of `x`, `u`, `volume` and `out`; the offsets end at
-            // `indices.len()`.
-            with_gradients!(pairs, kernel, h, x, g => unsafe {
-                density_dispatch(g, pairs.offsets(), pairs.indices(), u, volume, out)
-            });
-        }
+        // SAFETY: `PairList::build` guarantees every stored index is `< pairs.len() == n`,
+        // the length of `x`, `u`, `volume` and `out`; the offsets end at `indices.len()`.
+        with_gradients!(pairs, kernel, h, x, g => unsafe {
+            density_dispatch(g, pairs.offsets(), pairs.indices(), u, volume, 0..n, out)
+        });
         let tiny = flush_threshold::<T>();
         for k in 0..n {
             let rate = self.density(drho[k]) * out[k];
@@ -338,65 +309,35 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         );
         let n = particles.len();
         // p_k / rho_k^2 of every particle.
-        scratch.clear();
-        scratch.extend((0..n).map(|k| {
+        let p_over_rho2 = |k: usize| {
             let rho = self.density(drho[k]);
             AcousticEquations::<T, D>::pressure(self, drho[k]) / (rho * rho)
-        }));
+        };
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         let (kernel, h) = (context.kernel, context.h);
         #[cfg(feature = "parallel")]
         if use_parallel(pairs.pair_count()) {
+            use rayon::prelude::*;
+            scratch.resize(n, T::zero());
+            scratch
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, v)| *v = p_over_rho2(k));
             with_gradients!(pairs, kernel, h, x, g => {
                 parallel::velocity_rate(g, particles, pairs, scratch, out)
             });
             return pairs.fluid_entries();
         }
+        scratch.clear();
+        scratch.extend((0..n).map(p_over_rho2));
         let p_over_rho2 = &scratch[..n];
         out.fill([T::zero(); D]);
-        if pairs.gradients_stored() {
-            let (offsets, indices, grads) = (pairs.offsets(), pairs.indices(), pairs.gradients());
-            let mut e = 0;
-            for i in 0..n {
-                let end = offsets[i + 1];
-                if e == end {
-                    continue;
-                }
-                let (pi, mi) = (p_over_rho2[i], mass[i]);
-                let mut acc_i = out[i];
-                while e < end {
-                    // SAFETY: `e < offsets[n] == indices.len() == grads.len()`, and
-                    // `PairList::build` guarantees every index is `< pairs.len() == n`, the
-                    // length of `p_over_rho2`, `mass` and `out`.
-                    let (j, grad, pj, mj) = unsafe {
-                        let j = *indices.get_unchecked(e) as usize;
-                        (
-                            j,
-                            grads.get_unchecked(e),
-                            *p_over_rho2.get_unchecked(j),
-                            *mass.get_unchecked(j),
-                        )
-                    };
-                    let factor_i = mj * (pi + pj);
-                    let factor_j = mi * (pj + pi);
-                    // SAFETY: as above, `j < n`.
-                    let out_j = unsafe { out.get_unchecked_mut(j) };
-                    for k in 0..D {
-                        acc_i[k] = acc_i[k] - factor_i * grad[k];
-                        out_j[k] = out_j[k] + factor_j * grad[k];
-                    }
-                    e += 1;
-                }
-                out[i] = acc_i;
-            }
-        } else {
-            // SAFETY: as in `density_rate_pairs`; `mass` has `n` entries too.
-            with_gradients!(pairs, kernel, h, x, g => unsafe {
-                velocity_dispatch(g, pairs.offsets(), pairs.indices(), p_over_rho2, mass, out)
-            });
-        }
+        // SAFETY: as in `density_rate_pairs`; `mass` has `n` entries too.
+        with_gradients!(pairs, kernel, h, x, g => unsafe {
+            velocity_dispatch(g, pairs.offsets(), pairs.indices(), p_over_rho2, mass, 0..n, out)
+        });
         let tiny = flush_threshold::<T>();
         for k in 0..n {
             if role[k] != Role::Fluid {
@@ -517,12 +458,15 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
     }
 }
 
-/// The serial density scatter: `out[i] += sum_j v_j s_ij`, `out[j] += v_i s_ij`.
+/// Rows `rows` of the density scatter, `out[i] += sum_j v_j s_ij` and `out[j] += v_i
+/// s_ij`, into a window: `out[0]` is row `rows.start`. The serial loop is the window of
+/// every row; a parallel block is the window of its own rows and the next block's.
 ///
 /// # Safety
-/// Every index in `indices` is `< out.len()`, which is the length of `u`, `volume` and
-/// the positions of `g`; `offsets` has `out.len() + 1` entries ending at most at
-/// `indices.len()`.
+/// Every index in `indices` is `< u.len()`, which is also the length of `volume` and of
+/// the positions of `g`; `offsets` has an entry for `rows.end` and ends at most at
+/// `indices.len()`; every row `i` of `rows` and every `j` it names satisfy `i -
+/// rows.start < out.len()` and `j - rows.start < out.len()`.
 #[inline(always)]
 unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     g: &G,
@@ -530,48 +474,78 @@ unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     indices: &[u32],
     u: &[[T; D]],
     volume: &[T],
+    rows: Range<usize>,
     out: &mut [T],
 ) {
+    let row0 = rows.start;
+    // SAFETY: (all in this function) as the function's contract.
+    let total = unsafe { *offsets.get_unchecked(rows.end) };
+    let mut e = unsafe { *offsets.get_unchecked(row0) };
+    // One pair: `s_ij` into row `i`'s sum and into `out[j]`.
+    let pair = |out: &mut [T], ui: &[T; D], vi: T, sum_i: &mut T, j: usize, grad: &[T; D]| {
+        let (uj, vj) = unsafe { (u.get_unchecked(j), *volume.get_unchecked(j)) };
+        let s = dot_nonzero(&sub(ui, uj), grad);
+        *sum_i = *sum_i + vj * s;
+        let out_j = unsafe { out.get_unchecked_mut(j - row0) };
+        *out_j = *out_j + vi * s;
+    };
+    if G::BLOCK == usize::MAX {
+        // Stored gradients: one flat loop (measured faster than the blocked one with a
+        // single block: Table 1 0.19 s against 0.21 s).
+        let mut unused = Scratch::new();
+        let grads = unsafe { g.block(0, total, &mut unused) };
+        for i in rows {
+            let end = unsafe { *offsets.get_unchecked(i + 1) };
+            if e == end {
+                continue;
+            }
+            let (ui, vi) = unsafe { (*u.get_unchecked(i), *volume.get_unchecked(i)) };
+            let mut sum_i = unsafe { *out.get_unchecked(i - row0) };
+            while e < end {
+                let j = unsafe { *indices.get_unchecked(e) as usize };
+                pair(out, &ui, vi, &mut sum_i, j, unsafe {
+                    grads.get_unchecked(e)
+                });
+                e += 1;
+            }
+            unsafe { *out.get_unchecked_mut(i - row0) = sum_i };
+        }
+        return;
+    }
     let mut buf = Scratch::new();
-    let total = offsets[out.len()];
-    let (mut e, mut e0, mut e1) = (0, 0, 0);
+    let (mut e0, mut e1) = (e, e);
     let mut grads: &[[T; D]] = &[];
-    for i in 0..out.len() {
-        let end = offsets[i + 1];
+    for i in rows {
+        let end = unsafe { *offsets.get_unchecked(i + 1) };
         if e == end {
             continue;
         }
-        let (ui, vi) = (u[i], volume[i]);
-        let mut sum_i = out[i];
+        let (ui, vi) = unsafe { (*u.get_unchecked(i), *volume.get_unchecked(i)) };
+        let mut sum_i = unsafe { *out.get_unchecked(i - row0) };
         while e < end {
             if e == e1 {
                 e0 = e;
                 e1 = total.min(e0.saturating_add(G::BLOCK));
-                // SAFETY: (all in this loop) as the function's contract.
                 grads = unsafe { g.block(e0, e1, &mut buf) };
             }
             let stop = end.min(e1);
-            let idx = unsafe { indices.get_unchecked(e..stop) };
-            let grad = unsafe { grads.get_unchecked(e - e0..stop - e0) };
-            for (&j, grad) in idx.iter().zip(grad) {
-                let j = j as usize;
-                let (uj, vj) = unsafe { (u.get_unchecked(j), *volume.get_unchecked(j)) };
-                let s = dot_nonzero(&sub(&ui, uj), grad);
-                sum_i = sum_i + vj * s;
-                let out_j = unsafe { out.get_unchecked_mut(j) };
-                *out_j = *out_j + vi * s;
+            while e < stop {
+                let j = unsafe { *indices.get_unchecked(e) as usize };
+                pair(out, &ui, vi, &mut sum_i, j, unsafe {
+                    grads.get_unchecked(e - e0)
+                });
+                e += 1;
             }
-            e = stop;
         }
-        out[i] = sum_i;
+        unsafe { *out.get_unchecked_mut(i - row0) = sum_i };
     }
 }
 
-/// The serial velocity scatter: `out[i] -= m_j (P_i + P_j) grad`, `out[j] += m_i (P_j +
-/// P_i) grad` with `P = p / rho^2`.
+/// Rows `rows` of the velocity scatter, `out[i] -= m_j (P_i + P_j) grad` and `out[j] +=
+/// m_i (P_j + P_i) grad` with `P = p / rho^2`, into a window as in [`density_scatter`].
 ///
 /// # Safety
-/// As [`density_scatter`], with `p_over_rho2` and `mass` of `out.len()` entries.
+/// As [`density_scatter`], with `p_over_rho2` and `mass` in place of `u` and `volume`.
 #[inline(always)]
 unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     g: &G,
@@ -579,48 +553,78 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     indices: &[u32],
     p_over_rho2: &[T],
     mass: &[T],
+    rows: Range<usize>,
     out: &mut [[T; D]],
 ) {
+    let row0 = rows.start;
+    // SAFETY: (all in this function) as the function's contract.
+    let total = unsafe { *offsets.get_unchecked(rows.end) };
+    let mut e = unsafe { *offsets.get_unchecked(row0) };
+    // One pair: the force on `i` into its sum, the reaction into `out[j]`.
+    let pair = |out: &mut [[T; D]], pi: T, mi: T, acc_i: &mut [T; D], j: usize, grad: &[T; D]| {
+        let (pj, mj) = unsafe { (*p_over_rho2.get_unchecked(j), *mass.get_unchecked(j)) };
+        let factor_i = mj * (pi + pj);
+        let factor_j = mi * (pj + pi);
+        let out_j = unsafe { out.get_unchecked_mut(j - row0) };
+        for k in 0..D {
+            acc_i[k] = acc_i[k] - factor_i * grad[k];
+            out_j[k] = out_j[k] + factor_j * grad[k];
+        }
+    };
+    if G::BLOCK == usize::MAX {
+        // Stored gradients: one flat loop, as in `density_scatter`.
+        let mut unused = Scratch::new();
+        let grads = unsafe { g.block(0, total, &mut unused) };
+        for i in rows {
+            let end = unsafe { *offsets.get_unchecked(i + 1) };
+            if e == end {
+                continue;
+            }
+            let (pi, mi) = unsafe { (*p_over_rho2.get_unchecked(i), *mass.get_unchecked(i)) };
+            let mut acc_i = unsafe { *out.get_unchecked(i - row0) };
+            while e < end {
+                let j = unsafe { *indices.get_unchecked(e) as usize };
+                pair(out, pi, mi, &mut acc_i, j, unsafe {
+                    grads.get_unchecked(e)
+                });
+                e += 1;
+            }
+            unsafe { *out.get_unchecked_mut(i - row0) = acc_i };
+        }
+        return;
+    }
     let mut buf = Scratch::new();
-    let total = offsets[out.len()];
-    let (mut e, mut e0, mut e1) = (0, 0, 0);
+    let (mut e0, mut e1) = (e, e);
     let mut grads: &[[T; D]] = &[];
-    for i in 0..out.len() {
-        let end = offsets[i + 1];
+    for i in rows {
+        let end = unsafe { *offsets.get_unchecked(i + 1) };
         if e == end {
             continue;
         }
-        let (pi, mi) = (p_over_rho2[i], mass[i]);
-        let mut acc_i = out[i];
+        let (pi, mi) = unsafe { (*p_over_rho2.get_unchecked(i), *mass.get_unchecked(i)) };
+        let mut acc_i = unsafe { *out.get_unchecked(i - row0) };
         while e < end {
             if e == e1 {
                 e0 = e;
                 e1 = total.min(e0.saturating_add(G::BLOCK));
-                // SAFETY: (all in this loop) as the function's contract.
                 grads = unsafe { g.block(e0, e1, &mut buf) };
             }
             let stop = end.min(e1);
-            let idx = unsafe { indices.get_unchecked(e..stop) };
-            let grad = unsafe { grads.get_unchecked(e - e0..stop - e0) };
-            for (&j, grad) in idx.iter().zip(grad) {
-                let j = j as usize;
-                let (pj, mj) = unsafe { (*p_over_rho2.get_unchecked(j), *mass.get_unchecked(j)) };
-                let factor_i = mj * (pi + pj);
-                let factor_j = mi * (pj + pi);
-                let out_j = unsafe { out.get_unchecked_mut(j) };
-                for k in 0..D {
-                    acc_i[k] = acc_i[k] - factor_i * grad[k];
-                    out_j[k] = out_j[k] + factor_j * grad[k];
-                }
+            while e < stop {
+                let j = unsafe { *indices.get_unchecked(e) as usize };
+                pair(out, pi, mi, &mut acc_i, j, unsafe {
+                    grads.get_unchecked(e - e0)
+                });
+                e += 1;
             }
-            e = stop;
         }
-        out[i] = acc_i;
+        unsafe { *out.get_unchecked_mut(i - row0) = acc_i };
     }
 }
 
-/// [`density_scatter`], through a copy compiled for AVX2 where the CPU has it (bitwise
-/// the same: no reassociation, no fused multiply-add).
+/// [`density_scatter`], through a copy compiled for AVX2 where the CPU has it and the
+/// gradient source asks for it (bitwise the same: no reassociation, no fused
+/// multiply-add).
 ///
 /// # Safety
 /// As [`density_scatter`].
@@ -631,6 +635,7 @@ unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
     indices: &[u32],
     u: &[[T; D]],
     volume: &[T],
+    rows: Range<usize>,
     out: &mut [T],
 ) {
     #[cfg(target_arch = "x86_64")]
@@ -642,22 +647,24 @@ unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
             indices: &[u32],
             u: &[[T; D]],
             volume: &[T],
+            rows: Range<usize>,
             out: &mut [T],
         ) {
             // SAFETY: forwarded.
-            unsafe { density_scatter(g, offsets, indices, u, volume, out) }
+            unsafe { density_scatter(g, offsets, indices, u, volume, rows, out) }
         }
         if G::AVX2 && std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2; the rest is forwarded.
-            unsafe { avx2(g, offsets, indices, u, volume, out) };
+            unsafe { avx2(g, offsets, indices, u, volume, rows, out) };
             return;
         }
     }
     // SAFETY: forwarded.
-    unsafe { density_scatter(g, offsets, indices, u, volume, out) }
+    unsafe { density_scatter(g, offsets, indices, u, volume, rows, out) }
 }
 
-/// [`velocity_scatter`], through a copy compiled for AVX2 where the CPU has it.
+/// [`velocity_scatter`], through a copy compiled for AVX2 where the CPU has it and the
+/// gradient source asks for it.
 ///
 /// # Safety
 /// As [`velocity_scatter`].
@@ -668,6 +675,7 @@ unsafe fn velocity_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
     indices: &[u32],
     p_over_rho2: &[T],
     mass: &[T],
+    rows: Range<usize>,
     out: &mut [[T; D]],
 ) {
     #[cfg(target_arch = "x86_64")]
@@ -679,19 +687,20 @@ unsafe fn velocity_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
             indices: &[u32],
             p_over_rho2: &[T],
             mass: &[T],
+            rows: Range<usize>,
             out: &mut [[T; D]],
         ) {
             // SAFETY: forwarded.
-            unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, out) }
+            unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, rows, out) }
         }
         if G::AVX2 && std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2; the rest is forwarded.
-            unsafe { avx2(g, offsets, indices, p_over_rho2, mass, out) };
+            unsafe { avx2(g, offsets, indices, p_over_rho2, mass, rows, out) };
             return;
         }
     }
     // SAFETY: forwarded.
-    unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, out) }
+    unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, rows, out) }
 }
 
 #[cfg(all(test, feature = "parallel"))]
@@ -715,313 +724,124 @@ fn use_parallel(pair_count: usize) -> bool {
 ///
 /// The rows are cut into blocks of [`PairList::block_rows`] (a property of the list,
 /// not of the thread count), wide enough that a block's pairs reach only into itself
-/// and the next block. Each block runs the serial scatter loop into its own rows and
-/// into an overflow buffer for the next block; then every row adds the overflow of the
-/// block before it. Every sum is formed in the same order whatever the number of
-/// threads, so the rates are bitwise independent of it; they differ from the serial
-/// loop only by where the sums are split (round-off).
+/// and the next block. The even blocks run first, in parallel, each with the serial
+/// scatter loop writing straight into its own rows and the next block's (two even
+/// blocks never share a row); then the odd blocks, likewise. Every row receives its
+/// terms in the same order whatever the number of threads, so the rates are bitwise
+/// independent of it. Rows of odd blocks sum in the serial loop's order; rows of even
+/// blocks add the block before them last, so they differ from the serial loop by
+/// round-off.
 #[cfg(feature = "parallel")]
 mod parallel {
-    use super::{dot_nonzero, flush_threshold, Gradients, LinearAcoustics, Scratch};
+    use super::{density_dispatch, flush_threshold, velocity_dispatch, Gradients, LinearAcoustics};
     use crate::neighbor::PairList;
     use crate::particles::{Particles, Role};
-    use crate::scalar::{sub, Real};
+    use crate::scalar::Real;
     use rayon::prelude::*;
+
+    /// Runs `scatter(rows, window)` on every block of `b` rows of `out`, even blocks
+    /// first, then odd ones; `window` is `out` from the block's first row on, two
+    /// blocks long (shorter at the end). An even block zeroes its window first (no
+    /// earlier block writes there); `finalize(first_row, rows)` then runs once on every
+    /// row as soon as its sum is complete: on block 0 after its scatter, and on an odd
+    /// block's whole window after its scatter (its rows and the next block's have
+    /// received every term then). Two parallel regions in all.
+    fn even_then_odd<V: Send + Sync + Copy>(
+        out: &mut [V],
+        b: usize,
+        zero: V,
+        scatter: impl Fn(core::ops::Range<usize>, &mut [V]) + Sync,
+        finalize: impl Fn(usize, &mut [V]) + Sync,
+    ) {
+        let n = out.len();
+        out.par_chunks_mut(2 * b)
+            .enumerate()
+            .for_each(|(c, window)| {
+                let r0 = 2 * c * b;
+                window.fill(zero);
+                scatter(r0..(r0 + b).min(n), window);
+                if c == 0 {
+                    let own = b.min(window.len());
+                    finalize(0, &mut window[..own]);
+                }
+            });
+        let first = b.min(n);
+        out[first..]
+            .par_chunks_mut(2 * b)
+            .enumerate()
+            .for_each(|(c, window)| {
+                let r0 = first + 2 * c * b;
+                scatter(r0..(r0 + b).min(n), window);
+                finalize(r0, window);
+            });
+    }
 
     pub(super) fn density_rate<T: Real, const D: usize, G: Gradients<T, D>>(
         eq: &LinearAcoustics<T>,
         g: &G,
         particles: &Particles<T, D>,
         pairs: &PairList<T, D>,
-        scratch: &mut Vec<T>,
+        volume: &[T],
         out: &mut [T],
     ) {
-        let n = particles.len();
         let (u, drho, role) = (particles.u(), particles.drho(), particles.role());
         let (offsets, indices) = (pairs.offsets(), pairs.indices());
-        let b = pairs.block_rows();
-        // [m/rho of every particle | overflow of every block into the next]
-        scratch.resize(2 * n, T::zero());
-        let (volume, overflow) = scratch.split_at_mut(n);
-        let volume = &*volume;
-        out.par_chunks_mut(b)
-            .zip(overflow.par_chunks_mut(b))
-            .enumerate()
-            .for_each(|(block, (own, next))| {
-                let r0 = block * b;
-                own.fill(T::zero());
-                next.fill(T::zero());
-                // SAFETY: `PairList::build` keeps every index `< n`, the length of the
-                // positions of `g`, of `u` and of `volume`.
-                unsafe { density_block_dispatch(g, offsets, indices, u, volume, r0, own, next) };
-            });
-        let overflow = &*overflow;
         let tiny = flush_threshold::<T>();
-        out.par_chunks_mut(b).enumerate().for_each(|(block, own)| {
-            let r0 = block * b;
-            for (m, out_k) in own.iter_mut().enumerate() {
-                let k = r0 + m;
-                let mut sum = *out_k;
-                if block > 0 {
-                    sum = sum + overflow[(block - 1) * b + m];
+        even_then_odd(
+            out,
+            pairs.block_rows(),
+            T::zero(),
+            |rows, window| {
+                // SAFETY: `PairList::build` keeps every index `< n`, the length of the
+                // positions of `g`, of `u` and of `volume`; a pair `(i, j)` of a block's
+                // rows has `j - i < b / 2`, so `j` lies in the window.
+                unsafe { density_dispatch(g, offsets, indices, u, volume, rows, window) }
+            },
+            |r0, rows| {
+                for (k, out_k) in (r0..).zip(rows.iter_mut()) {
+                    let rate = eq.density(drho[k]) * *out_k;
+                    *out_k = if role[k] == Role::Fluid && rate.abs() >= tiny {
+                        rate
+                    } else {
+                        T::zero()
+                    };
                 }
-                let rate = eq.density(drho[k]) * sum;
-                *out_k = if role[k] == Role::Fluid && rate.abs() >= tiny {
-                    rate
-                } else {
-                    T::zero()
-                };
-            }
-        });
+            },
+        );
     }
 
     pub(super) fn velocity_rate<T: Real, const D: usize, G: Gradients<T, D>>(
         g: &G,
         particles: &Particles<T, D>,
         pairs: &PairList<T, D>,
-        scratch: &mut Vec<T>,
+        p_over_rho2: &[T],
         out: &mut [[T; D]],
     ) {
-        let n = particles.len();
         let (mass, role) = (particles.mass(), particles.role());
         let (offsets, indices) = (pairs.offsets(), pairs.indices());
-        let b = pairs.block_rows();
-        // [p/rho^2 of every particle | overflow (D per row) of every block into the next]
-        scratch.resize(n + n * D, T::zero());
-        let (p_over_rho2, overflow) = scratch.split_at_mut(n);
-        let p_over_rho2 = &*p_over_rho2;
-        out.par_chunks_mut(b)
-            .zip(overflow.par_chunks_mut(b * D))
-            .enumerate()
-            .for_each(|(block, (own, next))| {
-                let r0 = block * b;
-                own.fill([T::zero(); D]);
-                next.fill(T::zero());
-                // SAFETY: as in `density_rate`, for `p_over_rho2` and `mass`.
-                unsafe {
-                    velocity_block_dispatch(g, offsets, indices, p_over_rho2, mass, r0, own, next)
-                };
-            });
-        let overflow = &*overflow;
         let tiny = flush_threshold::<T>();
-        out.par_chunks_mut(b).enumerate().for_each(|(block, own)| {
-            let r0 = block * b;
-            for (m, out_k) in own.iter_mut().enumerate() {
-                if role[r0 + m] != Role::Fluid {
-                    *out_k = [T::zero(); D];
-                    continue;
-                }
-                if block > 0 {
-                    let base = ((block - 1) * b + m) * D;
-                    for k in 0..D {
-                        out_k[k] = out_k[k] + overflow[base + k];
+        even_then_odd(
+            out,
+            pairs.block_rows(),
+            [T::zero(); D],
+            |rows, window| {
+                // SAFETY: as in `density_rate`, for `p_over_rho2` and `mass`.
+                unsafe { velocity_dispatch(g, offsets, indices, p_over_rho2, mass, rows, window) }
+            },
+            |r0, rows| {
+                for (k, out_k) in (r0..).zip(rows.iter_mut()) {
+                    if role[k] != Role::Fluid {
+                        *out_k = [T::zero(); D];
+                        continue;
                     }
-                }
-                for v in out_k.iter_mut() {
-                    if v.abs() < tiny {
-                        *v = T::zero();
-                    }
-                }
-            }
-        });
-    }
-
-    /// One block of rows `r0..r0 + own.len()` of the density scatter: into its own rows
-    /// and the `next` block's overflow.
-    ///
-    /// # Safety
-    /// Every index of the list is below the length of `u`, `volume` and the positions.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn density_block<T: Real, const D: usize, G: Gradients<T, D>>(
-        g: &G,
-        offsets: &[usize],
-        indices: &[u32],
-        u: &[[T; D]],
-        volume: &[T],
-        r0: usize,
-        own: &mut [T],
-        next: &mut [T],
-    ) {
-        let r1 = r0 + own.len();
-        let mut buf = Scratch::new();
-        let total = offsets[r1];
-        let (mut e, mut e0, mut e1) = (offsets[r0], 0, offsets[r0]);
-        let mut grads: &[[T; D]] = &[];
-        for i in r0..r1 {
-            let (ui, vi) = (u[i], volume[i]);
-            let mut sum_i = own[i - r0];
-            let end = offsets[i + 1];
-            while e < end {
-                if e == e1 {
-                    e0 = e;
-                    e1 = total.min(e0.saturating_add(G::BLOCK));
-                    // SAFETY: `PairList::build` keeps every index `< n`, the
-                    // length of the positions; `e0..e1` is within the list.
-                    grads = unsafe { g.block(e0, e1, &mut buf) };
-                }
-                let stop = end.min(e1);
-                let idx = &indices[e..stop];
-                for (&j, grad) in idx.iter().zip(&grads[e - e0..stop - e0]) {
-                    let j = j as usize;
-                    let s = dot_nonzero(&sub(&ui, &u[j]), grad);
-                    sum_i = sum_i + volume[j] * s;
-                    let slot = if j < r1 {
-                        &mut own[j - r0]
-                    } else {
-                        &mut next[j - r1]
-                    };
-                    *slot = *slot + vi * s;
-                }
-                e = stop;
-            }
-            own[i - r0] = sum_i;
-        }
-    }
-
-    /// [`density_block`] through a copy compiled for AVX2 where the CPU has it.
-    ///
-    /// # Safety
-    /// As [`density_block`].
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn density_block_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
-        g: &G,
-        offsets: &[usize],
-        indices: &[u32],
-        u: &[[T; D]],
-        volume: &[T],
-        r0: usize,
-        own: &mut [T],
-        next: &mut [T],
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2")]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
-                g: &G,
-                offsets: &[usize],
-                indices: &[u32],
-                u: &[[T; D]],
-                volume: &[T],
-                r0: usize,
-                own: &mut [T],
-                next: &mut [T],
-            ) {
-                // SAFETY: forwarded.
-                unsafe { density_block(g, offsets, indices, u, volume, r0, own, next) }
-            }
-            if G::AVX2 && std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2; the rest is forwarded.
-                unsafe { avx2(g, offsets, indices, u, volume, r0, own, next) };
-                return;
-            }
-        }
-        // SAFETY: forwarded.
-        unsafe { density_block(g, offsets, indices, u, volume, r0, own, next) }
-    }
-
-    /// One block of rows of the velocity scatter; see [`density_block`].
-    ///
-    /// # Safety
-    /// Every index of the list is below the length of `p_over_rho2`, `mass` and the
-    /// positions.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn velocity_block<T: Real, const D: usize, G: Gradients<T, D>>(
-        g: &G,
-        offsets: &[usize],
-        indices: &[u32],
-        p_over_rho2: &[T],
-        mass: &[T],
-        r0: usize,
-        own: &mut [[T; D]],
-        next: &mut [T],
-    ) {
-        let r1 = r0 + own.len();
-        let mut buf = Scratch::new();
-        let total = offsets[r1];
-        let (mut e, mut e0, mut e1) = (offsets[r0], 0, offsets[r0]);
-        let mut grads: &[[T; D]] = &[];
-        for i in r0..r1 {
-            let (pi, mi) = (p_over_rho2[i], mass[i]);
-            let mut acc_i = own[i - r0];
-            let end = offsets[i + 1];
-            while e < end {
-                if e == e1 {
-                    e0 = e;
-                    e1 = total.min(e0.saturating_add(G::BLOCK));
-                    // SAFETY: as in `density_rate`.
-                    grads = unsafe { g.block(e0, e1, &mut buf) };
-                }
-                let stop = end.min(e1);
-                let idx = &indices[e..stop];
-                for (&j, grad) in idx.iter().zip(&grads[e - e0..stop - e0]) {
-                    let j = j as usize;
-                    let pj = p_over_rho2[j];
-                    let factor_i = mass[j] * (pi + pj);
-                    let factor_j = mi * (pj + pi);
-                    for k in 0..D {
-                        acc_i[k] = acc_i[k] - factor_i * grad[k];
-                    }
-                    if j < r1 {
-                        let out_j = &mut own[j - r0];
-                        for k in 0..D {
-                            out_j[k] = out_j[k] + factor_j * grad[k];
-                        }
-                    } else {
-                        let base = (j - r1) * D;
-                        for k in 0..D {
-                            next[base + k] = next[base + k] + factor_j * grad[k];
+                    for v in out_k.iter_mut() {
+                        if v.abs() < tiny {
+                            *v = T::zero();
                         }
                     }
                 }
-                e = stop;
-            }
-            own[i - r0] = acc_i;
-        }
-    }
-
-    /// [`velocity_block`] through a copy compiled for AVX2 where the CPU has it.
-    ///
-    /// # Safety
-    /// As [`velocity_block`].
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn velocity_block_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
-        g: &G,
-        offsets: &[usize],
-        indices: &[u32],
-        p_over_rho2: &[T],
-        mass: &[T],
-        r0: usize,
-        own: &mut [[T; D]],
-        next: &mut [T],
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(enable = "avx2")]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
-                g: &G,
-                offsets: &[usize],
-                indices: &[u32],
-                p_over_rho2: &[T],
-                mass: &[T],
-                r0: usize,
-                own: &mut [[T; D]],
-                next: &mut [T],
-            ) {
-                // SAFETY: forwarded.
-                unsafe { velocity_block(g, offsets, indices, p_over_rho2, mass, r0, own, next) }
-            }
-            if G::AVX2 && std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2; the rest is forwarded.
-                unsafe { avx2(g, offsets, indices, p_over_rho2, mass, r0, own, next) };
-                return;
-            }
-        }
-        // SAFETY: forwarded.
-        unsafe { velocity_block(g, offsets, indices, p_over_rho2, mass, r0, own, next) }
+            },
+        );
     }
 }
 

@@ -2,7 +2,7 @@
 
 use core::ops::Range;
 
-use super::{ensure_len, fluid_runs, AcousticSystem, Integrator};
+use super::{ensure_len, fluid_runs, zip_chunks, AcousticSystem, Integrator};
 use crate::scalar::Real;
 
 /// Kick-drift-kick leap-frog (Störmer-Verlet) with the density perturbation as the
@@ -66,10 +66,15 @@ impl<T: Real, const D: usize> Integrator<T, D> for LeapFrog<T, D> {
         {
             let drho = system.particles_mut().fields_mut().drho;
             for run in &self.fluid {
-                let rates = &self.ddrho_dt[run.clone()];
-                for (drho, rate) in drho[run.clone()].iter_mut().zip(rates) {
-                    *drho = *drho + dt * *rate;
-                }
+                zip_chunks(
+                    &mut drho[run.clone()],
+                    &self.ddrho_dt[run.clone()],
+                    |drho, rates| {
+                        for (drho, rate) in drho.iter_mut().zip(rates) {
+                            *drho = *drho + dt * *rate;
+                        }
+                    },
+                );
             }
         }
         if system.advects() {
@@ -102,10 +107,16 @@ fn kick<T: Real, const D: usize, S: AcousticSystem<T, D>>(
 ) {
     let fields = system.particles_mut().fields_mut();
     for run in fluid {
-        for (u, a) in fields.u[run.clone()].iter_mut().zip(&du_dt[run.clone()]) {
-            for k in 0..D {
-                u[k] = u[k] + dt * a[k];
-            }
-        }
+        zip_chunks(
+            &mut fields.u[run.clone()],
+            &du_dt[run.clone()],
+            |u, du_dt| {
+                for (u, a) in u.iter_mut().zip(du_dt) {
+                    for k in 0..D {
+                        u[k] = u[k] + dt * a[k];
+                    }
+                }
+            },
+        );
     }
 }

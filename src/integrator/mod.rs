@@ -158,3 +158,31 @@ pub(crate) fn ensure_len<V: Copy>(buffer: &mut Vec<V>, n: usize, fill: V) {
         buffer.resize(n, fill);
     }
 }
+
+/// Particles per chunk of the per-particle passes, and the shortest slice they split
+/// across threads (`parallel` feature): below it a pass runs serially, as spawning
+/// tasks costs more than a few microseconds of streaming saves.
+#[cfg(feature = "parallel")]
+pub(crate) const PARALLEL_MIN_PARTICLES: usize = 1 << 15;
+
+/// `f` over matching chunks of `a` and `b` (equal lengths): in parallel chunks of
+/// [`PARALLEL_MIN_PARTICLES`] / 4 with the `parallel` feature when the slices are long,
+/// serially otherwise. A map: the result is bitwise the same either way.
+#[inline]
+pub(crate) fn zip_chunks<A: Send, B: Sync>(
+    a: &mut [A],
+    b: &[B],
+    f: impl Fn(&mut [A], &[B]) + Sync,
+) {
+    debug_assert_eq!(a.len(), b.len());
+    #[cfg(feature = "parallel")]
+    if a.len() >= PARALLEL_MIN_PARTICLES {
+        use rayon::prelude::*;
+        const CHUNK: usize = PARALLEL_MIN_PARTICLES / 4;
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks(CHUNK))
+            .for_each(|(a, b)| f(a, b));
+        return;
+    }
+    f(a, b);
+}
