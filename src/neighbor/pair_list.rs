@@ -77,16 +77,16 @@ pub enum GradientStorage {
 /// With [`GradientStorage::Auto`], gradients are stored when they take at most this
 /// many bytes (`pair_count * D * size_of::<T>()`).
 ///
-/// Measured with `scaling` (docs/performance.md; thread CPU time, load 2-10), moving
-/// particles: stored gradients (one evaluation per pair and step, streamed three times)
-/// win while they take some tens of MB (3D, 3e4 particles, 26 MB: 7.3 against 9.5 ns
-/// per pair of one update and both rates); around 50 MB it is a tie (2D, 3e5: 96
-/// against 91 ns per particle and step, within the noise); beyond, evaluating them in
-/// both rate loops (two evaluations, no stream) wins: 3D, 1e5, 88 MB: 9.7 against
-/// 12.1 ns per pair; 3D, 1e6, 0.9 GB: 10.0 against 11.8. The crossover is set by
-/// memory bandwidth, not by the cache size (a sequential stream is prefetched well),
-/// so it is an estimate for this machine.
-pub const AUTO_STORED_MAX_BYTES: usize = 64 << 20;
+/// Measured on the project's machine (docs/performance.md), moving particles, whole
+/// steps: stored gradients (one evaluation per pair and step, streamed three times)
+/// win while they take some tens of MB (3D, 3e4 particles, 26 MB: 6.0 against 8.2 ns
+/// per pair and step; 2D, 1e5, 16 MB: 4.9 against 7.2); at 48 MB evaluating them in
+/// both rate loops (two evaluations, no stream) already wins (2D, 3e5: 7.7 against
+/// 8.3 ns), and beyond it wins clearly (3D, 1e5, 88 MB: 8.7 against ~12). Session 2
+/// set 64 MiB; the AVX-512 copy of the evaluating loops (session 3) moved the
+/// crossover below 48 MB. It is set by memory bandwidth, not by the cache size (a
+/// sequential stream is prefetched well), so it is an estimate for this machine.
+pub const AUTO_STORED_MAX_BYTES: usize = 32 << 20;
 
 /// Pair lists at least this long are processed in parallel (`parallel` feature).
 #[cfg(feature = "parallel")]
@@ -196,8 +196,8 @@ impl<T: Real, const D: usize> PairList<T, D> {
         }
         #[cfg(feature = "parallel")]
         {
-            // The widest reach of a row, j - i, sets the block: with blocks at least twice
-            // as wide, a block's rows only reach into itself and the next block.
+            // The widest reach of a row, j - i, sets the block: with blocks wider than
+            // it, a block's rows only reach into itself and the next block.
             let bandwidth = self
                 .firsts
                 .iter()
@@ -205,14 +205,15 @@ impl<T: Real, const D: usize> PairList<T, D> {
                 .map(|(&i, &j)| (j - i) as usize)
                 .max()
                 .unwrap_or(0);
-            self.block_rows = (2 * bandwidth + 1).max(PARALLEL_MIN_BLOCK_ROWS);
+            self.block_rows = (bandwidth + 1).max(PARALLEL_MIN_BLOCK_ROWS);
         }
     }
 
     /// Rows per block of the parallel rate loops (`parallel` feature): at least
-    /// [`PARALLEL_MIN_BLOCK_ROWS`] and more than twice the largest `j - i` of a pair, so
-    /// that a block's pairs reach only into itself and the next block. It depends on the
-    /// list alone, never on the number of threads.
+    /// [`PARALLEL_MIN_BLOCK_ROWS`] and more than the largest `j - i` of a pair, so that a
+    /// block's pairs reach only into itself and the next block: the even blocks can then
+    /// run at the same time, and then the odd ones. It depends on the list alone, never
+    /// on the number of threads.
     #[cfg(feature = "parallel")]
     pub fn block_rows(&self) -> usize {
         self.block_rows
