@@ -36,7 +36,7 @@ fn run(storage: GradientStorage) -> (Vec<f64>, GradientStorage, usize) {
     (
         sim.particles().drho().to_vec(),
         sim.pairs().storage(),
-        sim.pairs().gradients().len(),
+        sim.pairs().factors().len(),
     )
 }
 

@@ -3,7 +3,7 @@
 use super::{AcousticEquations, PairContext};
 use crate::error::{positive, Result};
 use crate::kernel::Kernel;
-use crate::neighbor::{gradient, Domain, NeighborList, Open};
+use crate::neighbor::{gradient, gradient_from_factor, Domain, NeighborList, Open};
 use crate::particles::{Particles, Role};
 use crate::scalar::{dot, sub, Real};
 use core::ops::Range;
@@ -12,14 +12,17 @@ use core::ops::Range;
 /// in the list's periodic box) and evaluates `$body` with it.
 macro_rules! with_gradients {
     ($pairs:expr, $kernel:expr, $h:expr, $x:expr, $g:ident => $body:expr) => {{
+        if let Some(domain) = $pairs.periodic_box() {
+            with_gradients!(@in domain, $pairs, $kernel, $h, $x, $g => $body)
+        } else {
+            with_gradients!(@in &Open, $pairs, $kernel, $h, $x, $g => $body)
+        }
+    }};
+    (@in $domain:expr, $pairs:expr, $kernel:expr, $h:expr, $x:expr, $g:ident => $body:expr) => {{
         if $pairs.gradients_stored() {
-            let $g = &StoredGradients($pairs.gradients());
-            $body
-        } else if let Some(domain) = $pairs.periodic_box() {
-            let $g = &LiveGradients {
-                kernel: $kernel,
-                h: $h,
-                domain,
+            let $g = &StoredGradients {
+                factors: $pairs.factors(),
+                domain: $domain,
                 x: $x,
                 firsts: $pairs.firsts(),
                 indices: $pairs.indices(),
@@ -29,7 +32,7 @@ macro_rules! with_gradients {
             let $g = &LiveGradients {
                 kernel: $kernel,
                 h: $h,
-                domain: &Open,
+                domain: $domain,
                 x: $x,
                 firsts: $pairs.firsts(),
                 indices: $pairs.indices(),
@@ -378,6 +381,13 @@ trait Gradients<T: Real, const D: usize>: Sync {
     /// positions.
     unsafe fn block<'s>(&'s self, e0: usize, e1: usize, buf: &'s mut Scratch<T, D>)
         -> &'s [[T; D]];
+
+    /// The gradient of pair `e`, `(i, j)`, on its own: what the loops call per pair when
+    /// `BLOCK == usize::MAX`.
+    ///
+    /// # Safety
+    /// `e` lies within the pair list and `i`, `j` are below the number of positions.
+    unsafe fn pair(&self, e: usize, i: usize, j: usize) -> [T; D];
 }
 
 /// The block buffer of [`LiveGradients`].
@@ -393,10 +403,20 @@ impl<T: Real, const D: usize> Scratch<T, D> {
     }
 }
 
-/// Gradients stored in the pair list.
-struct StoredGradients<'a, T, const D: usize>(&'a [[T; D]]);
+/// Gradients stored in the pair list, one scalar per pair
+/// ([`PairList::factors`](crate::PairList::factors)), multiplied by the separation
+/// recomputed from the positions and domain they were stored for.
+struct StoredGradients<'a, T, const D: usize, B> {
+    factors: &'a [T],
+    domain: &'a B,
+    x: &'a [[T; D]],
+    firsts: &'a [u32],
+    indices: &'a [u32],
+}
 
-impl<T: Real, const D: usize> Gradients<T, D> for StoredGradients<'_, T, D> {
+impl<T: Real, const D: usize, B: Domain<T, D>> Gradients<T, D> for StoredGradients<'_, T, D, B> {
+    // One flat loop, each gradient formed where it is used (scalar loads of `x_j`
+    // beside `u_j` cost less than gathering them into a block).
     const BLOCK: usize = usize::MAX;
     // Measured: the scatter loops alone are a little slower in the AVX2 copy.
     const AVX2: bool = false;
@@ -406,10 +426,34 @@ impl<T: Real, const D: usize> Gradients<T, D> for StoredGradients<'_, T, D> {
         &'s self,
         e0: usize,
         e1: usize,
-        _buf: &'s mut Scratch<T, D>,
+        buf: &'s mut Scratch<T, D>,
     ) -> &'s [[T; D]] {
-        // SAFETY: the caller keeps the range within the list.
-        unsafe { self.0.get_unchecked(e0..e1) }
+        // The loops call `pair` instead (`BLOCK` is `usize::MAX`); this is the same
+        // gradients, for a block of at most `super::BLOCK` pairs.
+        let grad = &mut buf.grad[..e1 - e0];
+        for (e, g) in (e0..e1).zip(grad.iter_mut()) {
+            // SAFETY: the caller keeps `e0..e1` within the list and its indices in bounds.
+            *g = unsafe {
+                let (i, j) = (
+                    *self.firsts.get_unchecked(e),
+                    *self.indices.get_unchecked(e),
+                );
+                self.pair(e, i as usize, j as usize)
+            };
+        }
+        grad
+    }
+
+    #[inline(always)]
+    unsafe fn pair(&self, e: usize, i: usize, j: usize) -> [T; D] {
+        // SAFETY: the caller keeps `e` within the list and `i`, `j` in bounds.
+        let factor = unsafe { *self.factors.get_unchecked(e) };
+        if D == 1 {
+            // The 1D factor is the gradient itself.
+            return gradient_from_factor([T::zero(); D], factor);
+        }
+        let (xi, xj) = unsafe { (self.x.get_unchecked(i), self.x.get_unchecked(j)) };
+        gradient_from_factor(self.domain.xij(xi, xj), factor)
     }
 }
 
@@ -459,6 +503,13 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
         }
         grad
     }
+
+    #[inline(always)]
+    unsafe fn pair(&self, _e: usize, i: usize, j: usize) -> [T; D] {
+        // SAFETY: the caller keeps `i` and `j` in bounds.
+        let (xi, xj) = unsafe { (self.x.get_unchecked(i), self.x.get_unchecked(j)) };
+        gradient(self.kernel, self.domain.xij(xi, xj), self.h)
+    }
 }
 
 /// Rows `rows` of the density scatter, `out[i] += sum_j v_j s_ij` and `out[j] += v_i
@@ -495,8 +546,7 @@ unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     if G::BLOCK == usize::MAX {
         // Stored gradients: one flat loop (measured faster than the blocked one with a
         // single block: Table 1 0.19 s against 0.21 s).
-        let mut unused = Scratch::new();
-        let grads = unsafe { g.block(0, total, &mut unused) };
+        let _ = total;
         for i in rows {
             let end = unsafe { *offsets.get_unchecked(i + 1) };
             if e == end {
@@ -506,9 +556,8 @@ unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
             let mut sum_i = unsafe { *out.get_unchecked(i - row0) };
             while e < end {
                 let j = unsafe { *indices.get_unchecked(e) as usize };
-                pair(out, &ui, vi, &mut sum_i, j, unsafe {
-                    grads.get_unchecked(e)
-                });
+                let grad = unsafe { g.pair(e, i, j) };
+                pair(out, &ui, vi, &mut sum_i, j, &grad);
                 e += 1;
             }
             unsafe { *out.get_unchecked_mut(i - row0) = sum_i };
@@ -576,8 +625,7 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     };
     if G::BLOCK == usize::MAX {
         // Stored gradients: one flat loop, as in `density_scatter`.
-        let mut unused = Scratch::new();
-        let grads = unsafe { g.block(0, total, &mut unused) };
+        let _ = total;
         for i in rows {
             let end = unsafe { *offsets.get_unchecked(i + 1) };
             if e == end {
@@ -587,9 +635,8 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
             let mut acc_i = unsafe { *out.get_unchecked(i - row0) };
             while e < end {
                 let j = unsafe { *indices.get_unchecked(e) as usize };
-                pair(out, pi, mi, &mut acc_i, j, unsafe {
-                    grads.get_unchecked(e)
-                });
+                let grad = unsafe { g.pair(e, i, j) };
+                pair(out, pi, mi, &mut acc_i, j, &grad);
                 e += 1;
             }
             unsafe { *out.get_unchecked_mut(i - row0) = acc_i };
@@ -1028,7 +1075,7 @@ mod tests {
                 eq.density_rate_pairs(&context, &particles, &mut scratch, &mut a);
                 eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut b);
                 FORCE_SERIAL.with(|f| f.set(false));
-                (a, b, pairs.gradients().to_vec())
+                (a, b, pairs.factors().to_vec())
             })
         };
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -1187,22 +1234,29 @@ mod tests {
     #[test]
     fn auto_storage_keeps_small_lists_and_evaluates_large_ones() {
         use crate::neighbor::{GradientStorage, AUTO_STORED_MAX_BYTES};
-        let line = |n: usize| -> Vec<[f64; 1]> { (0..n).map(|i| [i as f64]).collect() };
+        // One scalar per pair: the threshold in pairs, for f64 and f32.
+        let (pairs64, pairs32) = (AUTO_STORED_MAX_BYTES / 8, AUTO_STORED_MAX_BYTES / 4);
+        assert!(GradientStorage::Auto.stores::<f64>(pairs64));
+        assert!(!GradientStorage::Auto.stores::<f64>(pairs64 + 1));
+        assert!(GradientStorage::Auto.stores::<f32>(pairs32));
+        assert!(!GradientStorage::Auto.stores::<f32>(pairs32 + 1));
+        assert!(!GradientStorage::Auto.stores::<f64>(usize::MAX));
+        assert!(GradientStorage::Stored.stores::<f64>(usize::MAX));
+        assert!(!GradientStorage::OnTheFly.stores::<f64>(1));
+        // A built list follows its policy.
+        let x: Vec<[f64; 1]> = (0..200).map(|i| [i as f64]).collect();
         let mut full = NeighborList::new();
-        // Sixteen pairs per particle: 16 * 8 bytes of gradient per particle in 1D.
-        let per_particle = 16 * core::mem::size_of::<f64>();
-        for (n, stored) in [
-            (AUTO_STORED_MAX_BYTES / per_particle - 100, true),
-            (AUTO_STORED_MAX_BYTES / per_particle + 100, false),
+        crate::neighbor::CellList::new().find(&x, 16.5, &mut full);
+        for (storage, stored) in [
+            (GradientStorage::Auto, true),
+            (GradientStorage::Stored, true),
+            (GradientStorage::OnTheFly, false),
         ] {
-            let x = line(n);
-            crate::neighbor::CellList::new().find(&x, 16.5, &mut full);
-            let mut pairs = PairList::<f64, 1>::new();
-            assert_eq!(pairs.storage(), GradientStorage::Auto);
-            pairs.build(&full, &vec![Role::Fluid; n]);
-            assert_eq!(pairs.gradients_stored(), stored, "n = {n}");
+            let mut pairs = PairList::<f64, 1>::with_storage(storage);
+            pairs.build(&full, &[Role::Fluid; 200]);
+            assert_eq!(pairs.gradients_stored(), stored, "{storage:?}");
             assert_eq!(
-                pairs.gradients().len(),
+                pairs.factors().len(),
                 if stored { pairs.pair_count() } else { 0 }
             );
         }

@@ -23,7 +23,7 @@ pub use all_pairs::AllPairs;
 pub use cell_list::CellList;
 pub use domain::{Domain, Open, PeriodicBox};
 pub use neighbor_list::NeighborList;
-pub(crate) use pair_list::gradient;
+pub(crate) use pair_list::{gradient, gradient_from_factor};
 pub use pair_list::{GradientStorage, PairList, AUTO_STORED_MAX_BYTES};
 pub use spatial_order::{permuted, spatial_order};
 #[cfg(feature = "parallel")]

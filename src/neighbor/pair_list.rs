@@ -5,8 +5,9 @@ use crate::kernel::Kernel;
 use crate::particles::Role;
 use crate::scalar::{dot, Real};
 
-/// Every interacting pair once (`j > i`, compressed rows), with the kernel gradient
-/// $\nabla_i W_{ij}$ at the positions it was last updated for.
+/// Every interacting pair once (`j > i`, compressed rows), with its kernel gradient
+/// $\nabla_i W_{ij}$ at the positions it was last updated for, kept as one scalar
+/// ([`factors`](Self::factors)).
 ///
 /// Built from a full [`NeighborList`]; a pair is kept when at least one of its particles
 /// is [`Role::Fluid`] (two driven particles never need each other's rates). Because the
@@ -16,7 +17,7 @@ use crate::scalar::{dot, Real};
 /// evaluation at those positions (for the leap-frog: the velocity rate at the end of a
 /// step and the density rate at the start of the next).
 ///
-/// Memory: 8 bytes of indices per pair (`i` and `j`), plus `D` scalars of gradient when
+/// Memory: 8 bytes of indices per pair (`i` and `j`), plus one scalar of gradient when
 /// the gradients are stored ([`GradientStorage`]). A list whose gradients would take
 /// more than [`AUTO_STORED_MAX_BYTES`] evaluates them inside the rate loops instead,
 /// from the positions and the domain of the last
@@ -37,16 +38,16 @@ use crate::scalar::{dot, Real};
 /// assert_eq!(pairs.row(1).0, &[2]);
 /// assert_eq!(pairs.pair_count(), 2);
 /// pairs.update_gradients(&CubicSpline, 0.1, &Open, &x);
-/// let g = pairs.row(0).1[0];
-/// // W falls with distance, so grad_0 W_01 = (x_0 - x_1)/r dW/dr points towards particle 1.
-/// assert!(g[0] > 0.0);
+/// // In 1D the stored scalar is the gradient itself. W falls with distance, so
+/// // grad_0 W_01 = (x_0 - x_1)/r dW/dr points towards particle 1.
+/// assert!(pairs.row(0).1[0] > 0.0);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairList<T, const D: usize> {
     offsets: Vec<usize>,
     firsts: Vec<u32>,
     indices: Vec<u32>,
-    gradients: Vec<[T; D]>,
+    factors: Vec<T>,
     fluid_entries: u64,
     storage: GradientStorage,
     stored: bool,
@@ -74,19 +75,31 @@ pub enum GradientStorage {
     OnTheFly,
 }
 
+impl GradientStorage {
+    /// Whether a list of `pair_count` pairs in scalar `T` stores its gradients under
+    /// this policy (`Auto`: when their `pair_count * size_of::<T>()` bytes are at most
+    /// [`AUTO_STORED_MAX_BYTES`]).
+    pub fn stores<T>(self, pair_count: usize) -> bool {
+        match self {
+            GradientStorage::Auto => {
+                pair_count.saturating_mul(core::mem::size_of::<T>()) <= AUTO_STORED_MAX_BYTES
+            }
+            GradientStorage::Stored => true,
+            GradientStorage::OnTheFly => false,
+        }
+    }
+}
+
 /// With [`GradientStorage::Auto`], gradients are stored when they take at most this
-/// many bytes (`pair_count * D * size_of::<T>()`).
+/// many bytes (`pair_count * size_of::<T>()`: one scalar per pair).
 ///
-/// Measured on the project's machine (docs/performance.md), moving particles, whole
-/// steps: stored gradients (one evaluation per pair and step, streamed three times)
-/// win while they take some tens of MB (3D, 3e4 particles, 26 MB: 6.0 against 8.2 ns
-/// per pair and step; 2D, 1e5, 16 MB: 4.9 against 7.2); at 48 MB evaluating them in
-/// both rate loops (two evaluations, no stream) already wins (2D, 3e5: 7.7 against
-/// 8.3 ns), and beyond it wins clearly (3D, 1e5, 88 MB: 8.7 against ~12). Session 2
-/// set 64 MiB; the AVX-512 copy of the evaluating loops (session 3) moved the
-/// crossover below 48 MB. It is set by memory bandwidth, not by the cache size (a
-/// sequential stream is prefetched well), so it is an estimate for this machine.
-pub const AUTO_STORED_MAX_BYTES: usize = 32 << 20;
+/// Since the list keeps one scalar per pair (session 3), storing wins at every size
+/// measured on the project's machine (docs/performance.md; moving particles, whole
+/// steps, ns per pair and step, stored against evaluated): 2D 1e4 4.6 / 6.7, 1e6
+/// (80 MB) 7.6 / 8.6; 3D 1e4 5.9 / 7.8, 1e6 (311 MB) 7.8 / 9.3. Evaluating pays when
+/// memory is short, so the cap bounds what the factors may add to the 8 bytes per pair
+/// of indices: above 512 MiB (6.7e7 pairs in `f64`) they are evaluated in the loops.
+pub const AUTO_STORED_MAX_BYTES: usize = 512 << 20;
 
 /// Pair lists at least this long are processed in parallel (`parallel` feature).
 #[cfg(feature = "parallel")]
@@ -109,7 +122,7 @@ impl<T: Real, const D: usize> PairList<T, D> {
             offsets: vec![0],
             firsts: Vec::new(),
             indices: Vec::new(),
-            gradients: Vec::new(),
+            factors: Vec::new(),
             fluid_entries: 0,
             storage: GradientStorage::Auto,
             stored: true,
@@ -182,17 +195,12 @@ impl<T: Real, const D: usize> PairList<T, D> {
             }
             self.offsets.push(self.indices.len());
         }
-        let bytes = self.indices.len() * D * core::mem::size_of::<T>();
-        self.stored = match self.storage {
-            GradientStorage::Auto => bytes <= AUTO_STORED_MAX_BYTES,
-            GradientStorage::Stored => true,
-            GradientStorage::OnTheFly => false,
-        };
-        self.gradients.clear();
+        self.stored = self.storage.stores::<T>(self.indices.len());
+        self.factors.clear();
         if self.stored {
-            self.gradients.resize(self.indices.len(), [T::zero(); D]);
+            self.factors.resize(self.indices.len(), T::zero());
         } else {
-            self.gradients.shrink_to_fit();
+            self.factors.shrink_to_fit();
         }
         #[cfg(feature = "parallel")]
         {
@@ -253,7 +261,7 @@ impl<T: Real, const D: usize> PairList<T, D> {
         if self.indices.len() >= PARALLEL_MIN_PAIRS {
             use rayon::prelude::*;
             const CHUNK: usize = 4096;
-            self.gradients
+            self.factors
                 .par_chunks_mut(CHUNK)
                 .zip(self.firsts.par_chunks(CHUNK))
                 .zip(self.indices.par_chunks(CHUNK))
@@ -272,7 +280,7 @@ impl<T: Real, const D: usize> PairList<T, D> {
                 x,
                 &self.firsts,
                 &self.indices,
-                &mut self.gradients,
+                &mut self.factors,
             )
         };
     }
@@ -287,20 +295,20 @@ impl<T: Real, const D: usize> PairList<T, D> {
         self.len() == 0
     }
 
-    /// The half row of particle `i`: neighbours `j > i` and the gradients
-    /// $\nabla_i W_{ij}$ (an empty slice when the gradients are not stored).
+    /// The half row of particle `i`: neighbours `j > i` and their gradient factors
+    /// (see [`factors`](Self::factors); an empty slice when they are not stored).
     ///
     /// # Panics
     /// If `i >= self.len()`.
     #[inline(always)]
-    pub fn row(&self, i: usize) -> (&[u32], &[[T; D]]) {
+    pub fn row(&self, i: usize) -> (&[u32], &[T]) {
         let (start, end) = (self.offsets[i], self.offsets[i + 1]);
-        let grads = if self.stored {
-            &self.gradients[start..end]
+        let factors = if self.stored {
+            &self.factors[start..end]
         } else {
             &[]
         };
-        (&self.indices[start..end], grads)
+        (&self.indices[start..end], factors)
     }
 
     /// Number of pairs (each once).
@@ -325,10 +333,16 @@ impl<T: Real, const D: usize> PairList<T, D> {
         &self.indices
     }
 
-    /// Gradients, in the order of [`indices`](Self::indices) (empty when they are not
-    /// stored).
-    pub fn gradients(&self) -> &[[T; D]] {
-        &self.gradients
+    /// The stored gradient of every pair, one scalar each, in the order of
+    /// [`indices`](Self::indices) (empty when they are not stored): in 1D the gradient
+    /// itself, $\operatorname{sign}(x_{ij})\, dW/dr$; in 2D and 3D the radial factor
+    /// $F_{ij} = \frac{1}{r_{ij}} \frac{dW}{dr}(r_{ij})$, so that $\nabla_i W_{ij} =
+    /// \mathbf x_{ij} F_{ij}$ with $\mathbf x_{ij}$ recomputed from the positions of the
+    /// last [`update_gradients`](Self::update_gradients) (and its domain). One scalar
+    /// instead of `D` is less to write and to stream, and the product gives bitwise the
+    /// gradient [`Kernel::gradient`] forms.
+    pub fn factors(&self) -> &[T] {
+        &self.factors
     }
 }
 
@@ -344,7 +358,7 @@ unsafe fn gradients_dispatch<T, const D: usize, K, B>(
     x: &[[T; D]],
     firsts: &[u32],
     indices: &[u32],
-    gradients: &mut [[T; D]],
+    factors: &mut [T],
 ) where
     T: Real,
     K: Kernel<T, D>,
@@ -354,17 +368,17 @@ unsafe fn gradients_dispatch<T, const D: usize, K, B>(
     {
         if std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F; the rest is forwarded from the caller.
-            unsafe { gradients_avx512(kernel, h, domain, x, firsts, indices, gradients) };
+            unsafe { gradients_avx512(kernel, h, domain, x, firsts, indices, factors) };
             return;
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2; the rest is forwarded from the caller.
-            unsafe { gradients_avx2(kernel, h, domain, x, firsts, indices, gradients) };
+            unsafe { gradients_avx2(kernel, h, domain, x, firsts, indices, factors) };
             return;
         }
     }
     // SAFETY: forwarded from the caller.
-    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) };
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, factors) };
 }
 
 /// The gradient of every pair `(firsts[e], indices[e])`.
@@ -379,16 +393,16 @@ unsafe fn gradients_flat<T, const D: usize, K, B>(
     x: &[[T; D]],
     firsts: &[u32],
     indices: &[u32],
-    gradients: &mut [[T; D]],
+    factors: &mut [T],
 ) where
     T: Real,
     K: Kernel<T, D>,
     B: Domain<T, D>,
 {
-    for ((g, &i), &j) in gradients.iter_mut().zip(firsts).zip(indices) {
+    for ((f, &i), &j) in factors.iter_mut().zip(firsts).zip(indices) {
         // SAFETY: the caller guarantees both indices are in bounds.
         let (xi, xj) = unsafe { (x.get_unchecked(i as usize), x.get_unchecked(j as usize)) };
-        *g = gradient(kernel, domain.xij(xi, xj), h);
+        *f = gradient_factor(kernel, domain.xij(xi, xj), h);
     }
 }
 
@@ -405,14 +419,14 @@ unsafe fn gradients_avx2<T, const D: usize, K, B>(
     x: &[[T; D]],
     firsts: &[u32],
     indices: &[u32],
-    gradients: &mut [[T; D]],
+    factors: &mut [T],
 ) where
     T: Real,
     K: Kernel<T, D>,
     B: Domain<T, D>,
 {
     // SAFETY: forwarded from the caller.
-    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) }
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, factors) }
 }
 
 /// [`gradients_flat`] compiled for AVX-512F.
@@ -428,14 +442,52 @@ unsafe fn gradients_avx512<T, const D: usize, K, B>(
     x: &[[T; D]],
     firsts: &[u32],
     indices: &[u32],
-    gradients: &mut [[T; D]],
+    factors: &mut [T],
 ) where
     T: Real,
     K: Kernel<T, D>,
     B: Domain<T, D>,
 {
     // SAFETY: forwarded from the caller.
-    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, gradients) }
+    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, factors) }
+}
+
+/// The scalar a pair list stores for separation `xij` ([`PairList::factors`]): in 1D
+/// the gradient `sign(xij) dW/dr`, in 2D and 3D `dW/dr / r` (zero at `r = 0`).
+#[inline(always)]
+pub(crate) fn gradient_factor<T: Real, const D: usize, K: Kernel<T, D>>(
+    kernel: &K,
+    xij: [T; D],
+    h: T,
+) -> T {
+    if D == 1 {
+        // sqrt(x^2) == |x| exactly in IEEE arithmetic; the 1D gradient needs no division.
+        let r = xij[0].abs();
+        // `dW/dr(0) = 0`, so the sign of a zero separation does not matter.
+        kernel.dw_dr(r, h) * xij[0].signum()
+    } else {
+        let rij = dot(&xij, &xij).sqrt();
+        if rij > T::zero() {
+            kernel.dw_dr(rij, h) / rij
+        } else {
+            T::zero()
+        }
+    }
+}
+
+/// $\nabla_i W_{ij}$ from the separation `xij` and its [`gradient_factor`]: the same
+/// bits as [`Kernel::gradient`]'s default.
+#[inline(always)]
+pub(crate) fn gradient_from_factor<T: Real, const D: usize>(xij: [T; D], factor: T) -> [T; D] {
+    let mut grad = [T::zero(); D];
+    if D == 1 {
+        grad[0] = factor;
+    } else {
+        for k in 0..D {
+            grad[k] = xij[k] * factor;
+        }
+    }
+    grad
 }
 
 /// $\nabla_i W_{ij}$ from the separation `xij`: the one expression both the stored and
@@ -446,16 +498,5 @@ pub(crate) fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(
     xij: [T; D],
     h: T,
 ) -> [T; D] {
-    if D == 1 {
-        // sqrt(x^2) == |x| exactly in IEEE arithmetic; the 1D gradient needs no division.
-        let r = xij[0].abs();
-        let dwdr = kernel.dw_dr(r, h);
-        // `dW/dr(0) = 0`, so the sign of a zero separation does not matter.
-        let mut g = [T::zero(); D];
-        g[0] = dwdr * xij[0].signum();
-        g
-    } else {
-        let rij = dot(&xij, &xij).sqrt();
-        kernel.gradient(xij, rij, h)
-    }
+    gradient_from_factor(xij, gradient_factor(kernel, xij, h))
 }
