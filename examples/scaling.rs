@@ -261,7 +261,7 @@ fn compare_rates<const D: usize>(n: usize, repeats: usize) {
          moving_fly_ns_per_pair={:.3} static_stored_ns_per_pair={:.3} static_fly_ns_per_pair={:.3} \
          same_rates={}",
         lists[0].pair_count(),
-        lists[0].pair_count() * D * 8,
+        lists[0].factors().len() * 8,
         per_pair(best[0][0]),
         per_pair(best[1][0]),
         per_pair(best[0][1]),
