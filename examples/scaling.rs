@@ -16,7 +16,9 @@
 //!
 //! Time per step is the best of three timed runs: the thread's CPU time in a serial
 //! build (so that other jobs on a shared machine do not count, though their cache and
-//! memory traffic still does), wall time with `parallel`.
+//! memory traffic still does), wall time with `parallel`. With `parallel` the main
+//! thread joins rayon's pool as a worker (`ThreadPoolBuilder::use_current_thread`), as
+//! an application driving the solver from its own thread is advised to do.
 //!
 //! The scene is a lattice of fluid particles (spacing 1 cm; h = 3.25 dx in 1D as in the
 //! paper, 1.3 dx in 2D and 3D) carrying a standing wave (`drho = A sin(k x)`), advanced
@@ -552,6 +554,18 @@ fn table1(repeats: usize) {
 fn main() -> ExitCode {
     let args = Args::parse();
     WALL_CLOCK.store(args.wall, std::sync::atomic::Ordering::Relaxed);
+    if cfg!(feature = "parallel") {
+        // The main thread, which drives the simulation, becomes one of rayon's workers:
+        // each parallel region then starts and ends without handing work to a sleeping
+        // thread and back (on the project's machine that handover cost 15-60 us a
+        // region, 10 % of a 2D step at 1e5 particles). `RAYON_NUM_THREADS` still counts.
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .use_current_thread()
+            .build_global()
+        {
+            eprintln!("scaling: the thread pool was set up already ({e}); using it");
+        }
+    }
     let start = Instant::now();
     if !args.no_table1 {
         table1(args.repeats);
