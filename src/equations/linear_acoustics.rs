@@ -20,6 +20,8 @@ macro_rules! with_gradients {
     }};
     (@in $domain:expr, $pairs:expr, $kernel:expr, $h:expr, $x:expr, $g:ident => $body:expr) => {{
         if $pairs.gradients_stored() {
+            // `StoredGradients::pair` reads `factors[e]` unchecked for every pair `e`.
+            debug_assert_eq!($pairs.factors().len(), $pairs.indices().len());
             let $g = &StoredGradients {
                 factors: $pairs.factors(),
                 domain: $domain,
@@ -446,7 +448,8 @@ impl<T: Real, const D: usize, B: Domain<T, D>> Gradients<T, D> for StoredGradien
 
     #[inline(always)]
     unsafe fn pair(&self, e: usize, i: usize, j: usize) -> [T; D] {
-        // SAFETY: the caller keeps `e` within the list and `i`, `j` in bounds.
+        // SAFETY: the caller keeps `e` within the list and `i`, `j` in bounds, and a list
+        // that stores its gradients has one factor per pair (`PairList::build`).
         let factor = unsafe { *self.factors.get_unchecked(e) };
         if D == 1 {
             // The 1D factor is the gradient itself.

@@ -46,6 +46,9 @@ pub trait AcousticSystem<T: Real, const D: usize> {
     fn advects(&self) -> bool;
 
     /// Tells the system that positions have changed (it may refresh its neighbour list).
+    /// An integrator that changes positions through
+    /// [`particles_mut`](Self::particles_mut) must call it before the next rate: the
+    /// system's stored pair gradients belong to the positions they were formed at.
     fn positions_changed(&mut self);
 
     /// Moves every particle, driven ones too, by `dt` (s) times its velocity,

@@ -27,6 +27,11 @@ pub trait Domain<T: Real, const D: usize>: Sync {
     fn xij(&self, xi: &[T; D], xj: &[T; D]) -> [T; D];
 
     /// The periodic box, if any axis is periodic (`None` for open space).
+    ///
+    /// Contract: [`xij`](Self::xij) equals [`Open`]'s `xij` when this is `None` and the
+    /// box's `xij` otherwise. The pair lists record only this box and form the
+    /// separations of their rate loops with it ([`PairList`](crate::PairList)), so a
+    /// domain with other separations must not be given to a simulation.
     fn periodic_box(&self) -> Option<&PeriodicBox<T, D>> {
         None
     }

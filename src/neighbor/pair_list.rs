@@ -20,9 +20,9 @@ use crate::scalar::{dot, Real};
 /// Memory: 8 bytes of indices per pair (`i` and `j`), plus one scalar of gradient when
 /// the gradients are stored ([`GradientStorage`]). A list whose gradients would take
 /// more than [`AUTO_STORED_MAX_BYTES`] evaluates them inside the rate loops instead,
-/// from the positions and the domain of the last
-/// [`update_gradients`](Self::update_gradients): the same values bit for bit, at less
-/// memory traffic.
+/// from the positions the loops are given (those of the last
+/// [`update_gradients`](Self::update_gradients)) and its domain's periodic box: the
+/// same values bit for bit, at less memory.
 ///
 /// ```
 /// use sph_acoustics::*;
@@ -60,8 +60,10 @@ pub struct PairList<T, const D: usize> {
 
 /// Whether a [`PairList`] stores its gradients or the rate loops evaluate them.
 ///
-/// Both give bitwise the same rates: the rate loops evaluate the same expression,
-/// `gradient(domain.xij(x_i, x_j))`, that [`PairList::update_gradients`] stores.
+/// Both give bitwise the same rates: [`PairList::update_gradients`] stores the factor of
+/// `xij = domain.xij(x_i, x_j)` ([`PairList::factors`]), and the rate loops form the
+/// gradient from it, or evaluate it from `xij` themselves, with the same expression;
+/// both take `xij` from the box that [`Domain::periodic_box`] recorded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum GradientStorage {
     /// Stored when the gradients take at most [`AUTO_STORED_MAX_BYTES`], evaluated in
@@ -232,9 +234,11 @@ impl<T: Real, const D: usize> PairList<T, D> {
         &self.firsts
     }
 
-    /// Evaluates $\nabla_i W_{ij}$ of every pair at positions `x` (m), with separations
-    /// from `domain`. In 1D the gradient is `sign(xij) dW/dr`, the same value as
-    /// [`Kernel::gradient`] without its division by `rij`.
+    /// Evaluates the gradient factor of every pair ([`factors`](Self::factors)) at
+    /// positions `x` (m), with separations from `domain`. In 1D it is the gradient
+    /// `sign(xij) dW/dr`, the same value as [`Kernel::gradient`] without its division by
+    /// `rij`; in 2D and 3D `dW/dr / r`. The rate loops must then be given these same
+    /// positions (the simulation driver updates the factors after every move).
     ///
     /// This is a map over the pairs with no reduction: on x86-64 CPUs with AVX2 it runs
     /// a vectorised copy of the same loop (chosen at run time), which gives bitwise the
@@ -337,10 +341,12 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// [`indices`](Self::indices) (empty when they are not stored): in 1D the gradient
     /// itself, $\operatorname{sign}(x_{ij})\, dW/dr$; in 2D and 3D the radial factor
     /// $F_{ij} = \frac{1}{r_{ij}} \frac{dW}{dr}(r_{ij})$, so that $\nabla_i W_{ij} =
-    /// \mathbf x_{ij} F_{ij}$ with $\mathbf x_{ij}$ recomputed from the positions of the
-    /// last [`update_gradients`](Self::update_gradients) (and its domain). One scalar
-    /// instead of `D` is less to write and to stream, and the product gives bitwise the
-    /// gradient [`Kernel::gradient`] forms.
+    /// \mathbf x_{ij} F_{ij}$, where the rate loops recompute $\mathbf x_{ij}$ from the
+    /// positions they are given, which must be those of the last
+    /// [`update_gradients`](Self::update_gradients), in its domain's periodic box. One
+    /// scalar instead of `D` is less to write and to stream, and the product gives
+    /// bitwise the gradient the default [`Kernel::gradient`] forms (up to the sign of a
+    /// zero component).
     pub fn factors(&self) -> &[T] {
         &self.factors
     }
@@ -476,7 +482,7 @@ pub(crate) fn gradient_factor<T: Real, const D: usize, K: Kernel<T, D>>(
 }
 
 /// $\nabla_i W_{ij}$ from the separation `xij` and its [`gradient_factor`]: the same
-/// bits as [`Kernel::gradient`]'s default.
+/// bits as [`Kernel::gradient`]'s default, up to the sign of zero at `r = 0`.
 #[inline(always)]
 pub(crate) fn gradient_from_factor<T: Real, const D: usize>(xij: [T; D], factor: T) -> [T; D] {
     let mut grad = [T::zero(); D];
