@@ -515,6 +515,85 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
     }
 }
 
+/// The walk over the rows `rows` that both scatters share, into a window: `out[0]` is
+/// row `rows.start`. For each non-empty row `i` it takes the row's own values from
+/// `row(i)`, starts the row's sum from `out[i]`, calls `pair(out, &values, &mut sum, j,
+/// grad)` for each of its pairs in order, and writes the sum back. Stored gradients
+/// (`BLOCK == usize::MAX`) are formed pair by pair in one flat loop (measured faster than
+/// the blocked walk with a single block: Table 1 0.19 s against 0.21 s); evaluated ones
+/// a block at a time.
+///
+/// # Safety
+/// Every index in `indices` is below the number of positions of `g` and of the fields
+/// `row` and `pair` read; `offsets` has an entry for `rows.end` and ends at most at
+/// `indices.len()`; every row `i` of `rows` and every `j` it names satisfy `i -
+/// rows.start < out.len()` and `j - rows.start < out.len()`.
+#[inline(always)]
+unsafe fn scatter_rows<T, const D: usize, G, V, R>(
+    g: &G,
+    offsets: &[usize],
+    indices: &[u32],
+    rows: Range<usize>,
+    out: &mut [V],
+    row: impl Fn(usize) -> R,
+    pair: impl Fn(&mut [V], &R, &mut V, usize, &[T; D]),
+) where
+    T: Real,
+    G: Gradients<T, D>,
+    V: Copy,
+{
+    let row0 = rows.start;
+    // SAFETY: (all in this function) as the function's contract.
+    let total = unsafe { *offsets.get_unchecked(rows.end) };
+    let mut e = unsafe { *offsets.get_unchecked(row0) };
+    if G::BLOCK == usize::MAX {
+        let _ = total;
+        for i in rows {
+            let end = unsafe { *offsets.get_unchecked(i + 1) };
+            if e == end {
+                continue;
+            }
+            let values = row(i);
+            let mut sum = unsafe { *out.get_unchecked(i - row0) };
+            while e < end {
+                let j = unsafe { *indices.get_unchecked(e) as usize };
+                let grad = unsafe { g.pair(e, i, j) };
+                pair(out, &values, &mut sum, j, &grad);
+                e += 1;
+            }
+            unsafe { *out.get_unchecked_mut(i - row0) = sum };
+        }
+        return;
+    }
+    let mut buf = Scratch::new();
+    let (mut e0, mut e1) = (e, e);
+    let mut grads: &[[T; D]] = &[];
+    for i in rows {
+        let end = unsafe { *offsets.get_unchecked(i + 1) };
+        if e == end {
+            continue;
+        }
+        let values = row(i);
+        let mut sum = unsafe { *out.get_unchecked(i - row0) };
+        while e < end {
+            if e == e1 {
+                e0 = e;
+                e1 = total.min(e0.saturating_add(G::BLOCK));
+                grads = unsafe { g.block(e0, e1, &mut buf) };
+            }
+            let stop = end.min(e1);
+            while e < stop {
+                let j = unsafe { *indices.get_unchecked(e) as usize };
+                pair(out, &values, &mut sum, j, unsafe {
+                    grads.get_unchecked(e - e0)
+                });
+                e += 1;
+            }
+        }
+        unsafe { *out.get_unchecked_mut(i - row0) = sum };
+    }
+}
+
 /// Rows `rows` of the density scatter, `out[i] += sum_j v_j s_ij` and `out[j] += v_i
 /// s_ij`, into a window: `out[0]` is row `rows.start`. The serial loop is the window of
 /// every row; a parallel block is the window of its own rows and the next block's.
@@ -535,64 +614,25 @@ unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     out: &mut [T],
 ) {
     let row0 = rows.start;
-    // SAFETY: (all in this function) as the function's contract.
-    let total = unsafe { *offsets.get_unchecked(rows.end) };
-    let mut e = unsafe { *offsets.get_unchecked(row0) };
-    // One pair: `s_ij` into row `i`'s sum and into `out[j]`.
-    let pair = |out: &mut [T], ui: &[T; D], vi: T, sum_i: &mut T, j: usize, grad: &[T; D]| {
-        let (uj, vj) = unsafe { (u.get_unchecked(j), *volume.get_unchecked(j)) };
-        let s = dot_nonzero(&sub(ui, uj), grad);
-        *sum_i = *sum_i + vj * s;
-        let out_j = unsafe { out.get_unchecked_mut(j - row0) };
-        *out_j = *out_j + vi * s;
-    };
-    if G::BLOCK == usize::MAX {
-        // Stored gradients: one flat loop (measured faster than the blocked one with a
-        // single block: Table 1 0.19 s against 0.21 s).
-        let _ = total;
-        for i in rows {
-            let end = unsafe { *offsets.get_unchecked(i + 1) };
-            if e == end {
-                continue;
-            }
-            let (ui, vi) = unsafe { (*u.get_unchecked(i), *volume.get_unchecked(i)) };
-            let mut sum_i = unsafe { *out.get_unchecked(i - row0) };
-            while e < end {
-                let j = unsafe { *indices.get_unchecked(e) as usize };
-                let grad = unsafe { g.pair(e, i, j) };
-                pair(out, &ui, vi, &mut sum_i, j, &grad);
-                e += 1;
-            }
-            unsafe { *out.get_unchecked_mut(i - row0) = sum_i };
-        }
-        return;
-    }
-    let mut buf = Scratch::new();
-    let (mut e0, mut e1) = (e, e);
-    let mut grads: &[[T; D]] = &[];
-    for i in rows {
-        let end = unsafe { *offsets.get_unchecked(i + 1) };
-        if e == end {
-            continue;
-        }
-        let (ui, vi) = unsafe { (*u.get_unchecked(i), *volume.get_unchecked(i)) };
-        let mut sum_i = unsafe { *out.get_unchecked(i - row0) };
-        while e < end {
-            if e == e1 {
-                e0 = e;
-                e1 = total.min(e0.saturating_add(G::BLOCK));
-                grads = unsafe { g.block(e0, e1, &mut buf) };
-            }
-            let stop = end.min(e1);
-            while e < stop {
-                let j = unsafe { *indices.get_unchecked(e) as usize };
-                pair(out, &ui, vi, &mut sum_i, j, unsafe {
-                    grads.get_unchecked(e - e0)
-                });
-                e += 1;
-            }
-        }
-        unsafe { *out.get_unchecked_mut(i - row0) = sum_i };
+    // SAFETY: (all in this function) as the function's contract, which covers
+    // `scatter_rows`'s.
+    unsafe {
+        scatter_rows(
+            g,
+            offsets,
+            indices,
+            rows,
+            out,
+            |i| (*u.get_unchecked(i), *volume.get_unchecked(i)),
+            // One pair: `s_ij` into row `i`'s sum and into `out[j]`.
+            |out, (ui, vi), sum_i, j, grad| {
+                let (uj, vj) = (u.get_unchecked(j), *volume.get_unchecked(j));
+                let s = dot_nonzero(&sub(ui, uj), grad);
+                *sum_i = *sum_i + vj * s;
+                let out_j = out.get_unchecked_mut(j - row0);
+                *out_j = *out_j + *vi * s;
+            },
+        )
     }
 }
 
@@ -612,66 +652,27 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     out: &mut [[T; D]],
 ) {
     let row0 = rows.start;
-    // SAFETY: (all in this function) as the function's contract.
-    let total = unsafe { *offsets.get_unchecked(rows.end) };
-    let mut e = unsafe { *offsets.get_unchecked(row0) };
-    // One pair: the force on `i` into its sum, the reaction into `out[j]`.
-    let pair = |out: &mut [[T; D]], pi: T, mi: T, acc_i: &mut [T; D], j: usize, grad: &[T; D]| {
-        let (pj, mj) = unsafe { (*p_over_rho2.get_unchecked(j), *mass.get_unchecked(j)) };
-        let factor_i = mj * (pi + pj);
-        let factor_j = mi * (pj + pi);
-        let out_j = unsafe { out.get_unchecked_mut(j - row0) };
-        for k in 0..D {
-            acc_i[k] = acc_i[k] - factor_i * grad[k];
-            out_j[k] = out_j[k] + factor_j * grad[k];
-        }
-    };
-    if G::BLOCK == usize::MAX {
-        // Stored gradients: one flat loop, as in `density_scatter`.
-        let _ = total;
-        for i in rows {
-            let end = unsafe { *offsets.get_unchecked(i + 1) };
-            if e == end {
-                continue;
-            }
-            let (pi, mi) = unsafe { (*p_over_rho2.get_unchecked(i), *mass.get_unchecked(i)) };
-            let mut acc_i = unsafe { *out.get_unchecked(i - row0) };
-            while e < end {
-                let j = unsafe { *indices.get_unchecked(e) as usize };
-                let grad = unsafe { g.pair(e, i, j) };
-                pair(out, pi, mi, &mut acc_i, j, &grad);
-                e += 1;
-            }
-            unsafe { *out.get_unchecked_mut(i - row0) = acc_i };
-        }
-        return;
-    }
-    let mut buf = Scratch::new();
-    let (mut e0, mut e1) = (e, e);
-    let mut grads: &[[T; D]] = &[];
-    for i in rows {
-        let end = unsafe { *offsets.get_unchecked(i + 1) };
-        if e == end {
-            continue;
-        }
-        let (pi, mi) = unsafe { (*p_over_rho2.get_unchecked(i), *mass.get_unchecked(i)) };
-        let mut acc_i = unsafe { *out.get_unchecked(i - row0) };
-        while e < end {
-            if e == e1 {
-                e0 = e;
-                e1 = total.min(e0.saturating_add(G::BLOCK));
-                grads = unsafe { g.block(e0, e1, &mut buf) };
-            }
-            let stop = end.min(e1);
-            while e < stop {
-                let j = unsafe { *indices.get_unchecked(e) as usize };
-                pair(out, pi, mi, &mut acc_i, j, unsafe {
-                    grads.get_unchecked(e - e0)
-                });
-                e += 1;
-            }
-        }
-        unsafe { *out.get_unchecked_mut(i - row0) = acc_i };
+    // SAFETY: as in `density_scatter`.
+    unsafe {
+        scatter_rows(
+            g,
+            offsets,
+            indices,
+            rows,
+            out,
+            |i| (*p_over_rho2.get_unchecked(i), *mass.get_unchecked(i)),
+            // One pair: the force on `i` into its sum, the reaction into `out[j]`.
+            |out, (pi, mi), acc_i, j, grad| {
+                let (pj, mj) = (*p_over_rho2.get_unchecked(j), *mass.get_unchecked(j));
+                let factor_i = mj * (*pi + pj);
+                let factor_j = *mi * (pj + *pi);
+                let out_j = out.get_unchecked_mut(j - row0);
+                for k in 0..D {
+                    acc_i[k] = acc_i[k] - factor_i * grad[k];
+                    out_j[k] = out_j[k] + factor_j * grad[k];
+                }
+            },
+        )
     }
 }
 
