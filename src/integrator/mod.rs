@@ -162,8 +162,8 @@ pub(crate) fn ensure_len<V: Copy>(buffer: &mut Vec<V>, n: usize, fill: V) {
     }
 }
 
-/// Particles per chunk of the per-particle passes, and the shortest slice they split
-/// across threads (`parallel` feature): below it a pass runs serially, as spawning
+/// The shortest slice the per-particle passes split across threads (`parallel`
+/// feature), in chunks of a quarter of it: below it a pass runs serially, as spawning
 /// tasks costs more than a few microseconds of streaming saves.
 #[cfg(feature = "parallel")]
 pub(crate) const PARALLEL_MIN_PARTICLES: usize = 1 << 15;
