@@ -24,6 +24,7 @@ macro_rules! with_gradients {
             debug_assert_eq!($pairs.factors().len(), $pairs.indices().len());
             let $g = &StoredGradients {
                 factors: $pairs.factors(),
+                prefetch: core::mem::size_of_val($pairs.factors()) >= PREFETCH_MIN_BYTES,
                 domain: $domain,
                 x: $x,
                 firsts: $pairs.firsts(),
@@ -359,6 +360,33 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
     }
 }
 
+/// How far ahead of its reads (in pairs) the row walk asks for the list's indices and
+/// stored factors: about 4 KiB of factors in `f64`. Measured on 2D, 1e6 particles: 128,
+/// 512 and 2048 within 3 % of each other.
+const PREFETCH_PAIRS: usize = 512;
+
+/// Stored factors of at least this many bytes are prefetched by the row walk (8 times
+/// the 2 MiB L2 of the machine the figures come from). Below it the requests only cost
+/// instructions (1D Table 1: +6 %), and on lists of a few MiB they measured slower (3D,
+/// 3e4 particles, 8.6 MiB: +3 % a step); above it they pay (2D 1e6, 80 MiB: -13 %, 3D
+/// 1e6: -13 %).
+const PREFETCH_MIN_BYTES: usize = 16 << 20;
+
+/// Asks the CPU to fetch the cache line holding `values[e]` (a hint: an index past the
+/// end is never read, and a prefetch does not fault).
+#[inline(always)]
+fn prefetch_line<V>(values: &[V], e: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let address = values.as_ptr().wrapping_add(e) as *const i8;
+        // SAFETY: a prefetch reads nothing and never faults, whatever the address.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(address) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (values, e);
+}
+
 /// Pairs whose gradients the loops evaluate together when they are not stored: the
 /// kernel runs over a block as one (vectorised) loop, and the scatter then reads the
 /// block from L1.
@@ -390,6 +418,22 @@ trait Gradients<T: Real, const D: usize>: Sync {
     /// # Safety
     /// `e` lies within the pair list and `i`, `j` are below the number of positions.
     unsafe fn pair(&self, e: usize, i: usize, j: usize) -> [T; D];
+
+    /// Whether the row walk asks the CPU for the list's data ahead of its reads
+    /// ([`prefetch`](Self::prefetch)); the default (gradients evaluated in the loop,
+    /// which are compute-bound) does not.
+    #[inline(always)]
+    fn prefetches(&self) -> bool {
+        false
+    }
+
+    /// Asks the CPU to fetch the list data of pairs `e..e + 16` into cache; the row walk
+    /// calls it [`PREFETCH_PAIRS`] ahead of its reads when
+    /// [`prefetches`](Self::prefetches). The default does nothing.
+    #[inline(always)]
+    fn prefetch(&self, e: usize) {
+        let _ = e;
+    }
 }
 
 /// The block buffer of [`LiveGradients`].
@@ -410,6 +454,9 @@ impl<T: Real, const D: usize> Scratch<T, D> {
 /// recomputed from the positions and domain they were stored for.
 struct StoredGradients<'a, T, const D: usize, B> {
     factors: &'a [T],
+    /// Whether the factors are long enough to be read from memory, past the caches
+    /// ([`PREFETCH_MIN_BYTES`]).
+    prefetch: bool,
     domain: &'a B,
     x: &'a [[T; D]],
     firsts: &'a [u32],
@@ -457,6 +504,20 @@ impl<T: Real, const D: usize, B: Domain<T, D>> Gradients<T, D> for StoredGradien
         }
         let (xi, xj) = unsafe { (self.x.get_unchecked(i), self.x.get_unchecked(j)) };
         gradient_from_factor(self.domain.xij(xi, xj), factor)
+    }
+
+    #[inline(always)]
+    fn prefetches(&self) -> bool {
+        self.prefetch
+    }
+
+    #[inline(always)]
+    fn prefetch(&self, e: usize) {
+        // 16 factors: two cache lines in `f64`, one in `f32`.
+        prefetch_line(self.factors, e);
+        if core::mem::size_of::<T>() > 4 {
+            prefetch_line(self.factors, e + 8);
+        }
     }
 }
 
@@ -548,10 +609,23 @@ unsafe fn scatter_rows<T, const D: usize, G, V, R>(
     let mut e = unsafe { *offsets.get_unchecked(row0) };
     if G::BLOCK == usize::MAX {
         let _ = total;
+        let prefetch = g.prefetches();
         for i in rows {
             let end = unsafe { *offsets.get_unchecked(i + 1) };
             if e == end {
                 continue;
+            }
+            // The row's factors and indices `PREFETCH_PAIRS` ahead, 16 pairs (one line
+            // of indices) at a time. The hardware prefetcher alone leaves this walk
+            // waiting on the factor loads once the list is out of cache (2D, 1e6
+            // particles: 78 against 68 ns per particle and step with these requests).
+            if prefetch {
+                let mut ahead = e + PREFETCH_PAIRS;
+                while ahead < end + PREFETCH_PAIRS {
+                    g.prefetch(ahead);
+                    prefetch_line(indices, ahead);
+                    ahead += 16;
+                }
             }
             let values = row(i);
             let mut sum = unsafe { *out.get_unchecked(i - row0) };
@@ -942,6 +1016,68 @@ mod tests {
     use crate::neighbor::{AllPairs, NeighborSearch, Open, PairList};
 
     /// A deterministic scatter of particles in `[0, 1)^D` with mixed roles and fields.
+    /// The prefetching row walk (taken for lists of at least `PREFETCH_MIN_BYTES` of
+    /// factors) gives bitwise the rates of the plain one, prefetches past the list's end
+    /// included.
+    #[test]
+    fn prefetching_walk_gives_bitwise_the_same_rates() {
+        fn check<const D: usize>() {
+            let h = 0.12;
+            let particles = scene::<D>(300, 7 + D as u64);
+            let mut full = NeighborList::new();
+            crate::neighbor::AllPairs.find(particles.x(), 2.0 * h, &mut full);
+            let mut pairs = PairList::<f64, D>::new();
+            pairs.build(&full, particles.role());
+            pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+            assert!(pairs.gradients_stored() && pairs.pair_count() > 1000);
+            let n = particles.len();
+            let volume: Vec<f64> = particles.mass().to_vec();
+            let rates = |prefetch: bool| {
+                let g = StoredGradients {
+                    factors: pairs.factors(),
+                    prefetch,
+                    domain: &Open,
+                    x: particles.x(),
+                    firsts: pairs.firsts(),
+                    indices: pairs.indices(),
+                };
+                let (mut density, mut velocity) = (vec![0.0; n], vec![[0.0; D]; n]);
+                // SAFETY: the list was built for these `n` particles.
+                unsafe {
+                    density_dispatch(
+                        &g,
+                        pairs.offsets(),
+                        pairs.indices(),
+                        particles.u(),
+                        &volume,
+                        0..n,
+                        &mut density,
+                    );
+                    velocity_dispatch(
+                        &g,
+                        pairs.offsets(),
+                        pairs.indices(),
+                        &volume,
+                        particles.mass(),
+                        0..n,
+                        &mut velocity,
+                    );
+                }
+                let bits: Vec<u64> = density
+                    .iter()
+                    .chain(velocity.iter().flatten())
+                    .map(|v| v.to_bits())
+                    .collect();
+                assert!(density.iter().any(|&v| v != 0.0));
+                bits
+            };
+            assert_eq!(rates(true), rates(false));
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
+    }
+
     fn scene<const D: usize>(n: usize, seed: u64) -> Particles<f64, D> {
         let mut state = seed;
         let mut next = || {
