@@ -258,27 +258,24 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
             particles.role(),
         );
         let n = particles.len();
-        // m_k / rho_k of every particle.
-        let volume = |k: usize| mass[k] / self.density(drho[k]);
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         let (kernel, h) = (context.kernel, context.h);
         #[cfg(feature = "parallel")]
-        if use_parallel(pairs.pair_count()) {
-            use rayon::prelude::*;
-            scratch.resize(n, T::zero());
-            scratch
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(k, v)| *v = volume(k));
+        let in_parallel = use_parallel(pairs.pair_count());
+        #[cfg(not(feature = "parallel"))]
+        let in_parallel = false;
+        per_particle(scratch, mass, drho, in_parallel, |m, drho| {
+            m / self.density(drho)
+        });
+        #[cfg(feature = "parallel")]
+        if in_parallel {
             with_gradients!(pairs, kernel, h, x, g => {
                 parallel::density_rate(self, g, particles, pairs, scratch, out)
             });
             return pairs.fluid_entries();
         }
-        scratch.clear();
-        scratch.extend((0..n).map(volume));
         let volume = &scratch[..n];
         out.fill(T::zero());
         // SAFETY: `PairList::build` guarantees every stored index is `< pairs.len() == n`,
@@ -314,30 +311,26 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
             particles.role(),
         );
         let n = particles.len();
-        // p_k / rho_k^2 of every particle.
-        let p_over_rho2 = |k: usize| {
-            let rho = self.density(drho[k]);
-            AcousticEquations::<T, D>::pressure(self, drho[k]) / (rho * rho)
-        };
         let out = &mut out[..n];
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         let (kernel, h) = (context.kernel, context.h);
         #[cfg(feature = "parallel")]
-        if use_parallel(pairs.pair_count()) {
-            use rayon::prelude::*;
-            scratch.resize(n, T::zero());
-            scratch
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(k, v)| *v = p_over_rho2(k));
+        let in_parallel = use_parallel(pairs.pair_count());
+        #[cfg(not(feature = "parallel"))]
+        let in_parallel = false;
+        // p_k / rho_k^2 of every particle (`drho` twice: the map takes two inputs).
+        per_particle(scratch, drho, drho, in_parallel, |drho, _| {
+            let rho = self.density(drho);
+            AcousticEquations::<T, D>::pressure(self, drho) / (rho * rho)
+        });
+        #[cfg(feature = "parallel")]
+        if in_parallel {
             with_gradients!(pairs, kernel, h, x, g => {
                 parallel::velocity_rate(g, particles, pairs, scratch, out)
             });
             return pairs.fluid_entries();
         }
-        scratch.clear();
-        scratch.extend((0..n).map(p_over_rho2));
         let p_over_rho2 = &scratch[..n];
         out.fill([T::zero(); D]);
         // SAFETY: as in `density_rate_pairs`; `mass` has `n` entries too.
@@ -358,6 +351,38 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         }
         pairs.fluid_entries()
     }
+}
+
+/// `scratch[k] = f(a[k], b[k])` for every particle, as one map over the slices that
+/// vectorises; in parallel chunks with `in_parallel` (`parallel` feature). Bitwise the
+/// same either way.
+fn per_particle<T: Real>(
+    scratch: &mut Vec<T>,
+    a: &[T],
+    b: &[T],
+    in_parallel: bool,
+    f: impl Fn(T, T) -> T + Sync,
+) {
+    // Only new entries are written here: the map overwrites every one.
+    scratch.resize(a.len(), T::zero());
+    let map = |out: &mut [T], a: &[T], b: &[T]| {
+        for ((out, &a), &b) in out.iter_mut().zip(a).zip(b) {
+            *out = f(a, b);
+        }
+    };
+    #[cfg(feature = "parallel")]
+    if in_parallel {
+        use rayon::prelude::*;
+        const CHUNK: usize = 4096;
+        scratch
+            .par_chunks_mut(CHUNK)
+            .zip(a.par_chunks(CHUNK))
+            .zip(b.par_chunks(CHUNK))
+            .for_each(|((out, a), b)| map(out, a, b));
+        return;
+    }
+    let _ = in_parallel;
+    map(&mut scratch[..], a, b);
 }
 
 /// How far ahead of its reads (in pairs) the row walk asks for the list's indices and
@@ -578,7 +603,7 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
 
 /// The walk over the rows `rows` that both scatters share, into a window: `out[0]` is
 /// row `rows.start`. For each non-empty row `i` it takes the row's own values from
-/// `row(i)`, starts the row's sum from `out[i]`, calls `pair(out, &values, &mut sum, j,
+/// `row(i)`, starts the row's sum from `out[i]`, calls `pair(&mut out[j], &values, &mut sum, j,
 /// grad)` for each of its pairs in order, and writes the sum back. Stored gradients
 /// (`BLOCK == usize::MAX`) are formed pair by pair in one flat loop (measured faster than
 /// the blocked walk with a single block: Table 1 0.19 s against 0.21 s); evaluated ones
@@ -597,14 +622,20 @@ unsafe fn scatter_rows<T, const D: usize, G, V, R>(
     rows: Range<usize>,
     out: &mut [V],
     row: impl Fn(usize) -> R,
-    pair: impl Fn(&mut [V], &R, &mut V, usize, &[T; D]),
+    pair: impl Fn(&mut V, &R, &mut V, usize, &[T; D]),
 ) where
     T: Real,
     G: Gradients<T, D>,
     V: Copy,
 {
     let row0 = rows.start;
-    // SAFETY: (all in this function) as the function's contract.
+    // Every access to `out` goes through this pointer to row `k`, offset once: the
+    // loops then index it by `j` itself (the parallel build's loops otherwise
+    // subtracted `row0` at every pair).
+    let base = out.as_mut_ptr().wrapping_sub(row0);
+    let out_row = |k: usize| base.wrapping_add(k);
+    // SAFETY: (all in this function) as the function's contract: `k - row0 <
+    // out.len()` for every row `k` it dereferences.
     let total = unsafe { *offsets.get_unchecked(rows.end) };
     let mut e = unsafe { *offsets.get_unchecked(row0) };
     if G::BLOCK == usize::MAX {
@@ -628,14 +659,14 @@ unsafe fn scatter_rows<T, const D: usize, G, V, R>(
                 }
             }
             let values = row(i);
-            let mut sum = unsafe { *out.get_unchecked(i - row0) };
+            let mut sum = unsafe { *out_row(i) };
             while e < end {
                 let j = unsafe { *indices.get_unchecked(e) as usize };
                 let grad = unsafe { g.pair(e, i, j) };
-                pair(out, &values, &mut sum, j, &grad);
+                pair(unsafe { &mut *out_row(j) }, &values, &mut sum, j, &grad);
                 e += 1;
             }
-            unsafe { *out.get_unchecked_mut(i - row0) = sum };
+            unsafe { *out_row(i) = sum };
         }
         return;
     }
@@ -648,7 +679,7 @@ unsafe fn scatter_rows<T, const D: usize, G, V, R>(
             continue;
         }
         let values = row(i);
-        let mut sum = unsafe { *out.get_unchecked(i - row0) };
+        let mut sum = unsafe { *out_row(i) };
         while e < end {
             if e == e1 {
                 e0 = e;
@@ -658,13 +689,13 @@ unsafe fn scatter_rows<T, const D: usize, G, V, R>(
             let stop = end.min(e1);
             while e < stop {
                 let j = unsafe { *indices.get_unchecked(e) as usize };
-                pair(out, &values, &mut sum, j, unsafe {
+                pair(unsafe { &mut *out_row(j) }, &values, &mut sum, j, unsafe {
                     grads.get_unchecked(e - e0)
                 });
                 e += 1;
             }
         }
-        unsafe { *out.get_unchecked_mut(i - row0) = sum };
+        unsafe { *out_row(i) = sum };
     }
 }
 
@@ -687,7 +718,6 @@ unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     rows: Range<usize>,
     out: &mut [T],
 ) {
-    let row0 = rows.start;
     // SAFETY: (all in this function) as the function's contract, which covers
     // `scatter_rows`'s.
     unsafe {
@@ -699,11 +729,10 @@ unsafe fn density_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
             out,
             |i| (*u.get_unchecked(i), *volume.get_unchecked(i)),
             // One pair: `s_ij` into row `i`'s sum and into `out[j]`.
-            |out, (ui, vi), sum_i, j, grad| {
+            |out_j, (ui, vi), sum_i, j, grad| {
                 let (uj, vj) = (u.get_unchecked(j), *volume.get_unchecked(j));
                 let s = dot_nonzero(&sub(ui, uj), grad);
                 *sum_i = *sum_i + vj * s;
-                let out_j = out.get_unchecked_mut(j - row0);
                 *out_j = *out_j + *vi * s;
             },
         )
@@ -725,7 +754,6 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     rows: Range<usize>,
     out: &mut [[T; D]],
 ) {
-    let row0 = rows.start;
     // SAFETY: as in `density_scatter`.
     unsafe {
         scatter_rows(
@@ -736,11 +764,10 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
             out,
             |i| (*p_over_rho2.get_unchecked(i), *mass.get_unchecked(i)),
             // One pair: the force on `i` into its sum, the reaction into `out[j]`.
-            |out, (pi, mi), acc_i, j, grad| {
+            |out_j, (pi, mi), acc_i, j, grad| {
                 let (pj, mj) = (*p_over_rho2.get_unchecked(j), *mass.get_unchecked(j));
                 let factor_i = mj * (*pi + pj);
                 let factor_j = *mi * (pj + *pi);
-                let out_j = out.get_unchecked_mut(j - row0);
                 for k in 0..D {
                     acc_i[k] = acc_i[k] - factor_i * grad[k];
                     out_j[k] = out_j[k] + factor_j * grad[k];
