@@ -393,7 +393,7 @@ const PREFETCH_PAIRS: usize = 512;
 /// Stored factors of at least this many bytes are prefetched by the row walk (8 times
 /// the 2 MiB L2 of the machine the figures come from). Below it the requests only cost
 /// instructions (1D Table 1: +6 %), and on lists of a few MiB they measured slower (3D,
-/// 3e4 particles, 8.6 MiB: +3 % a step); above it they pay (2D 1e6, 80 MiB: -13 %, 3D
+/// 3e4 particles, 8.7 MB: +3 % a step); above it they pay (2D 1e6, 80 MB: -13 %, 3D
 /// 1e6: -13 %).
 const PREFETCH_MIN_BYTES: usize = 16 << 20;
 
@@ -405,7 +405,8 @@ fn prefetch_line<V>(values: &[V], e: usize) {
     {
         use core::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
         let address = values.as_ptr().wrapping_add(e) as *const i8;
-        // SAFETY: a prefetch reads nothing and never faults, whatever the address.
+        // SAFETY: `_mm_prefetch` needs SSE, which every x86-64 CPU has; a prefetch reads
+        // nothing and never faults, whatever the address.
         unsafe { _mm_prefetch::<_MM_HINT_T0>(address) };
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -452,9 +453,9 @@ trait Gradients<T: Real, const D: usize>: Sync {
         false
     }
 
-    /// Asks the CPU to fetch the list data of pairs `e..e + 16` into cache; the row walk
-    /// calls it [`PREFETCH_PAIRS`] ahead of its reads when
-    /// [`prefetches`](Self::prefetches). The default does nothing.
+    /// Asks the CPU to fetch the stored factors of pairs `e..e + 16` into cache (the row
+    /// walk fetches the indices itself); the walk calls it [`PREFETCH_PAIRS`] ahead of
+    /// its reads when [`prefetches`](Self::prefetches). The default does nothing.
     #[inline(always)]
     fn prefetch(&self, e: usize) {
         let _ = e;
@@ -602,9 +603,10 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> Gradients<T, D>
 }
 
 /// The walk over the rows `rows` that both scatters share, into a window: `out[0]` is
-/// row `rows.start`. For each non-empty row `i` it takes the row's own values from
-/// `row(i)`, starts the row's sum from `out[i]`, calls `pair(&mut out[j], &values, &mut sum, j,
-/// grad)` for each of its pairs in order, and writes the sum back. Stored gradients
+/// row `rows.start`, so row `k` is `out[k - rows.start]`. For each non-empty row `i` it
+/// takes the row's own values from `row(i)`, starts the row's sum from row `i`'s entry,
+/// calls `pair(entry of row j, &values, &mut sum, j, grad)` for each of its pairs in
+/// order, and writes the sum back. Stored gradients
 /// (`BLOCK == usize::MAX`) are formed pair by pair in one flat loop (measured faster than
 /// the blocked walk with a single block: Table 1 0.19 s against 0.21 s); evaluated ones
 /// a block at a time.
@@ -1042,7 +1044,6 @@ mod tests {
     use crate::kernel::CubicSpline;
     use crate::neighbor::{AllPairs, NeighborSearch, Open, PairList};
 
-    /// A deterministic scatter of particles in `[0, 1)^D` with mixed roles and fields.
     /// The prefetching row walk (taken for lists of at least `PREFETCH_MIN_BYTES` of
     /// factors) gives bitwise the rates of the plain one, prefetches past the list's end
     /// included.
@@ -1105,6 +1106,7 @@ mod tests {
         check::<3>();
     }
 
+    /// A deterministic scatter of particles in `[0, 1)^D` with mixed roles and fields.
     fn scene<const D: usize>(n: usize, seed: u64) -> Particles<f64, D> {
         let mut state = seed;
         let mut next = || {
