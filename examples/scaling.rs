@@ -26,6 +26,13 @@
 //! gradients are recomputed every step; the Verlet list is rebuilt when needed and its
 //! cost is included). Writes `scaling.csv` and `scaling.png` (log-log) into the output
 //! folder and ends with a `key=value` summary line.
+//!
+//! `--huge-pages` asks Linux to back large allocations with 2 MiB transparent huge pages
+//! (through this example's global allocator, [`HugePages`]); it matters where the
+//! system's setting is `madvise` (`/sys/kernel/mm/transparent_hugepage/enabled`), the
+//! common default. The library allocates through the global allocator like any other
+//! code, so an application gets the same effect from a huge-page aware allocator or
+//! from the system setting `always`.
 
 mod common;
 
@@ -76,10 +83,76 @@ struct Args {
     /// and N, interleaved, best of `--repeats`.
     #[arg(long)]
     rates: bool,
+    /// Ask for transparent huge pages (2 MiB) on allocations of 4 MiB and more: the
+    /// pair list and the particle arrays of large scenes then need far fewer TLB entries.
+    #[arg(long)]
+    huge_pages: bool,
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
 }
+
+/// The example's global allocator: the system allocator, except that allocations of at
+/// least [`HugePages::MIN_BYTES`] are aligned to 2 MiB (always, so that `dealloc` can
+/// tell their layout from their size alone) and, once [`HugePages::enable`] was called,
+/// advised as huge-page candidates (`madvise(MADV_HUGEPAGE)`, Linux only) before their
+/// first use.
+struct HugePages;
+
+/// Set by `--huge-pages`.
+static HUGE_PAGES: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+impl HugePages {
+    /// The smallest allocation given 2 MiB alignment (and, when enabled, the advice).
+    const MIN_BYTES: usize = 4 << 20;
+    /// A transparent huge page on x86-64.
+    const ALIGN: usize = 2 << 20;
+
+    fn enable() {
+        HUGE_PAGES.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    fn layout(layout: std::alloc::Layout) -> std::alloc::Layout {
+        if layout.size() >= Self::MIN_BYTES {
+            // Cannot fail: the size is unchanged and the alignment a power of two that
+            // the size, at most isize::MAX already, can carry.
+            std::alloc::Layout::from_size_align(layout.size(), layout.align().max(Self::ALIGN))
+                .unwrap_or(layout)
+        } else {
+            layout
+        }
+    }
+}
+
+// SAFETY: every call is forwarded to `System` with a layout of the same size and an
+// alignment at least the requested one, chosen from the size alone, so `dealloc` and
+// `realloc` see the layout `alloc` used.
+unsafe impl std::alloc::GlobalAlloc for HugePages {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let layout = Self::layout(layout);
+        // SAFETY: forwarded; `layout` has a non-zero size as the caller's.
+        let p = unsafe { std::alloc::System.alloc(layout) };
+        #[cfg(target_os = "linux")]
+        if !p.is_null()
+            && layout.size() >= Self::MIN_BYTES
+            && HUGE_PAGES.load(std::sync::atomic::Ordering::Relaxed)
+        {
+            // SAFETY: `p` starts a mapping of `layout.size()` bytes that this process
+            // owns; the advice only changes how the kernel backs it (and a failure, as
+            // where huge pages are off, leaves it as it was).
+            unsafe { libc::madvise(p.cast(), layout.size(), libc::MADV_HUGEPAGE) };
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, p: *mut u8, layout: std::alloc::Layout) {
+        // SAFETY: forwarded, with the layout `alloc` used for this size.
+        unsafe { std::alloc::System.dealloc(p, Self::layout(layout)) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: HugePages = HugePages;
 
 /// One measured case.
 struct Row {
@@ -553,6 +626,9 @@ fn table1(repeats: usize) {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    if args.huge_pages {
+        HugePages::enable();
+    }
     WALL_CLOCK.store(args.wall, std::sync::atomic::Ordering::Relaxed);
     if cfg!(feature = "parallel") {
         // The main thread, which drives the simulation, becomes one of rayon's workers:
@@ -616,6 +692,7 @@ fn main() -> ExitCode {
         "{}",
         common::summary_line(&[
             ("threads", threads.to_string()),
+            ("huge_pages", args.huge_pages.to_string()),
             ("cases", rows.len().to_string()),
             ("best_1d_interactions_per_s", common::sci(best_1d)),
             ("spread_2d", format!("{:.3}", spread(&rows, 2))),
