@@ -114,8 +114,8 @@ impl HugePages {
 
     fn layout(layout: std::alloc::Layout) -> std::alloc::Layout {
         if layout.size() >= Self::MIN_BYTES {
-            // Cannot fail: the size is unchanged and the alignment a power of two that
-            // the size, at most isize::MAX already, can carry.
+            // Fails only for sizes within 2 MiB of `isize::MAX`; those keep their own
+            // layout, in `alloc` and `dealloc` alike.
             std::alloc::Layout::from_size_align(layout.size(), layout.align().max(Self::ALIGN))
                 .unwrap_or(layout)
         } else {
