@@ -262,10 +262,7 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         let (kernel, h) = (context.kernel, context.h);
-        #[cfg(feature = "parallel")]
         let in_parallel = use_parallel(pairs.pair_count());
-        #[cfg(not(feature = "parallel"))]
-        let in_parallel = false;
         per_particle(scratch, mass, drho, in_parallel, |m, drho| {
             m / self.density(drho)
         });
@@ -315,10 +312,7 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
         let pairs = context.pairs;
         assert_eq!(pairs.len(), n, "pair list and particles disagree");
         let (kernel, h) = (context.kernel, context.h);
-        #[cfg(feature = "parallel")]
         let in_parallel = use_parallel(pairs.pair_count());
-        #[cfg(not(feature = "parallel"))]
-        let in_parallel = false;
         // p_k / rho_k^2 of every particle (`drho` twice: the map takes two inputs).
         per_particle(scratch, drho, drho, in_parallel, |drho, _| {
             let rho = self.density(drho);
@@ -779,121 +773,82 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     }
 }
 
-/// [`density_scatter`], through a copy compiled for AVX-512F or AVX2 where the CPU has
-/// it and the gradient source asks for it (bitwise the same: no reassociation, no fused
-/// multiply-add).
-///
-/// # Safety
-/// As [`density_scatter`].
-#[inline(never)]
-unsafe fn density_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
-    g: &G,
-    offsets: &[usize],
-    indices: &[u32],
-    u: &[[T; D]],
-    volume: &[T],
-    rows: Range<usize>,
-    out: &mut [T],
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2")]
-        unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
+/// Defines `$name`: `$scatter` with the same arguments, run through a copy compiled for
+/// AVX-512F or AVX2 where the CPU has it and the gradient source asks for it
+/// (`Gradients::AVX2`), bitwise the same (no reassociation, no fused multiply-add). A
+/// macro rather than one dispatcher taking the scatter as a closure: closures built
+/// outside the `target_feature` copy measured +4 % instructions on Table 1's loops.
+macro_rules! scatter_dispatch {
+    ($(#[$doc:meta])* $name:ident => $scatter:ident($($arg:ident: $ty:ty),* $(,)?)) => {
+        $(#[$doc])*
+        #[inline(never)]
+        unsafe fn $name<T: Real, const D: usize, G: Gradients<T, D>>(
             g: &G,
-            offsets: &[usize],
-            indices: &[u32],
-            u: &[[T; D]],
-            volume: &[T],
-            rows: Range<usize>,
-            out: &mut [T],
+            $($arg: $ty),*
         ) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
+                    g: &G,
+                    $($arg: $ty),*
+                ) {
+                    // SAFETY: forwarded.
+                    unsafe { $scatter(g, $($arg),*) }
+                }
+                #[target_feature(enable = "avx512f")]
+                unsafe fn avx512<T: Real, const D: usize, G: Gradients<T, D>>(
+                    g: &G,
+                    $($arg: $ty),*
+                ) {
+                    // SAFETY: forwarded.
+                    unsafe { $scatter(g, $($arg),*) }
+                }
+                if G::AVX2 && std::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F; the rest is forwarded.
+                    unsafe { avx512(g, $($arg),*) };
+                    return;
+                }
+                if G::AVX2 && std::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2; the rest is forwarded.
+                    unsafe { avx2(g, $($arg),*) };
+                    return;
+                }
+            }
             // SAFETY: forwarded.
-            unsafe { density_scatter(g, offsets, indices, u, volume, rows, out) }
+            unsafe { $scatter(g, $($arg),*) }
         }
-        #[target_feature(enable = "avx512f")]
-        unsafe fn avx512<T: Real, const D: usize, G: Gradients<T, D>>(
-            g: &G,
-            offsets: &[usize],
-            indices: &[u32],
-            u: &[[T; D]],
-            volume: &[T],
-            rows: Range<usize>,
-            out: &mut [T],
-        ) {
-            // SAFETY: forwarded.
-            unsafe { density_scatter(g, offsets, indices, u, volume, rows, out) }
-        }
-        if G::AVX2 && std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F; the rest is forwarded.
-            unsafe { avx512(g, offsets, indices, u, volume, rows, out) };
-            return;
-        }
-        if G::AVX2 && std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2; the rest is forwarded.
-            unsafe { avx2(g, offsets, indices, u, volume, rows, out) };
-            return;
-        }
-    }
-    // SAFETY: forwarded.
-    unsafe { density_scatter(g, offsets, indices, u, volume, rows, out) }
+    };
 }
 
-/// [`velocity_scatter`], through a copy compiled for AVX-512F or AVX2 where the CPU has
-/// it and the gradient source asks for it.
-///
-/// # Safety
-/// As [`velocity_scatter`].
-#[inline(never)]
-unsafe fn velocity_dispatch<T: Real, const D: usize, G: Gradients<T, D>>(
-    g: &G,
-    offsets: &[usize],
-    indices: &[u32],
-    p_over_rho2: &[T],
-    mass: &[T],
-    rows: Range<usize>,
-    out: &mut [[T; D]],
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2")]
-        unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
-            g: &G,
-            offsets: &[usize],
-            indices: &[u32],
-            p_over_rho2: &[T],
-            mass: &[T],
-            rows: Range<usize>,
-            out: &mut [[T; D]],
-        ) {
-            // SAFETY: forwarded.
-            unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, rows, out) }
-        }
-        #[target_feature(enable = "avx512f")]
-        unsafe fn avx512<T: Real, const D: usize, G: Gradients<T, D>>(
-            g: &G,
-            offsets: &[usize],
-            indices: &[u32],
-            p_over_rho2: &[T],
-            mass: &[T],
-            rows: Range<usize>,
-            out: &mut [[T; D]],
-        ) {
-            // SAFETY: forwarded.
-            unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, rows, out) }
-        }
-        if G::AVX2 && std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F; the rest is forwarded.
-            unsafe { avx512(g, offsets, indices, p_over_rho2, mass, rows, out) };
-            return;
-        }
-        if G::AVX2 && std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2; the rest is forwarded.
-            unsafe { avx2(g, offsets, indices, p_over_rho2, mass, rows, out) };
-            return;
-        }
-    }
-    // SAFETY: forwarded.
-    unsafe { velocity_scatter(g, offsets, indices, p_over_rho2, mass, rows, out) }
+scatter_dispatch! {
+    /// [`density_scatter`] through the fastest copy the CPU runs.
+    ///
+    /// # Safety
+    /// As [`density_scatter`].
+    density_dispatch => density_scatter(
+        offsets: &[usize],
+        indices: &[u32],
+        u: &[[T; D]],
+        volume: &[T],
+        rows: Range<usize>,
+        out: &mut [T],
+    )
+}
+
+scatter_dispatch! {
+    /// [`velocity_scatter`] through the fastest copy the CPU runs.
+    ///
+    /// # Safety
+    /// As [`velocity_scatter`].
+    velocity_dispatch => velocity_scatter(
+        offsets: &[usize],
+        indices: &[u32],
+        p_over_rho2: &[T],
+        mass: &[T],
+        rows: Range<usize>,
+        out: &mut [[T; D]],
+    )
 }
 
 #[cfg(all(test, feature = "parallel"))]
@@ -902,15 +857,23 @@ thread_local! {
     static FORCE_SERIAL: core::cell::Cell<bool> = const { core::cell::Cell::new(false) };
 }
 
-/// Whether a pair list of this length goes to the parallel loops.
-#[cfg(feature = "parallel")]
+/// Whether a pair list of this length goes to the parallel loops (never without the
+/// `parallel` feature).
 #[inline]
 fn use_parallel(pair_count: usize) -> bool {
-    #[cfg(test)]
-    if FORCE_SERIAL.with(|f| f.get()) {
-        return false;
+    #[cfg(feature = "parallel")]
+    {
+        #[cfg(test)]
+        if FORCE_SERIAL.with(|f| f.get()) {
+            return false;
+        }
+        pair_count >= crate::neighbor::PARALLEL_MIN_PAIRS
     }
-    pair_count >= crate::neighbor::PARALLEL_MIN_PAIRS
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = pair_count;
+        false
+    }
 }
 
 /// The pair-based rates in parallel over fixed blocks of rows.
