@@ -54,6 +54,9 @@
 #![deny(missing_docs)]
 #![warn(clippy::all)]
 
+#[macro_use]
+mod simd;
+
 pub mod analytic;
 pub mod boundary;
 pub mod cylindrical_wave;

@@ -773,82 +773,40 @@ unsafe fn velocity_scatter<T: Real, const D: usize, G: Gradients<T, D>>(
     }
 }
 
-/// Defines `$name`: `$scatter` with the same arguments, run through a copy compiled for
-/// AVX-512F or AVX2 where the CPU has it and the gradient source asks for it
-/// (`Gradients::AVX2`), bitwise the same (no reassociation, no fused multiply-add). A
-/// macro rather than one dispatcher taking the scatter as a closure: closures built
-/// outside the `target_feature` copy measured +4 % instructions on Table 1's loops.
-macro_rules! scatter_dispatch {
-    ($(#[$doc:meta])* $name:ident => $scatter:ident($($arg:ident: $ty:ty),* $(,)?)) => {
-        $(#[$doc])*
-        #[inline(never)]
-        unsafe fn $name<T: Real, const D: usize, G: Gradients<T, D>>(
-            g: &G,
-            $($arg: $ty),*
-        ) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2")]
-                unsafe fn avx2<T: Real, const D: usize, G: Gradients<T, D>>(
-                    g: &G,
-                    $($arg: $ty),*
-                ) {
-                    // SAFETY: forwarded.
-                    unsafe { $scatter(g, $($arg),*) }
-                }
-                #[target_feature(enable = "avx512f")]
-                unsafe fn avx512<T: Real, const D: usize, G: Gradients<T, D>>(
-                    g: &G,
-                    $($arg: $ty),*
-                ) {
-                    // SAFETY: forwarded.
-                    unsafe { $scatter(g, $($arg),*) }
-                }
-                if G::AVX2 && std::is_x86_feature_detected!("avx512f") {
-                    // SAFETY: the CPU has AVX-512F; the rest is forwarded.
-                    unsafe { avx512(g, $($arg),*) };
-                    return;
-                }
-                if G::AVX2 && std::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU has AVX2; the rest is forwarded.
-                    unsafe { avx2(g, $($arg),*) };
-                    return;
-                }
-            }
-            // SAFETY: forwarded.
-            unsafe { $scatter(g, $($arg),*) }
-        }
-    };
-}
-
-scatter_dispatch! {
-    /// [`density_scatter`] through the fastest copy the CPU runs.
+target_copies! {
+    /// [`density_scatter`] through the fastest copy the CPU runs (where the gradient
+    /// source asks for it, `Gradients::AVX2`).
     ///
     /// # Safety
     /// As [`density_scatter`].
-    density_dispatch => density_scatter(
+    #[inline(never)]
+    fn density_dispatch[T: Real, const D: usize, G: Gradients<T, D>](
+        g: &G,
         offsets: &[usize],
         indices: &[u32],
         u: &[[T; D]],
         volume: &[T],
         rows: Range<usize>,
         out: &mut [T],
-    )
+    ) where [] if G::AVX2 => density_scatter
 }
 
-scatter_dispatch! {
-    /// [`velocity_scatter`] through the fastest copy the CPU runs.
+target_copies! {
+    /// [`velocity_scatter`] through the fastest copy the CPU runs (where the gradient
+    /// source asks for it).
     ///
     /// # Safety
     /// As [`velocity_scatter`].
-    velocity_dispatch => velocity_scatter(
+    #[inline(never)]
+    fn velocity_dispatch[T: Real, const D: usize, G: Gradients<T, D>](
+        g: &G,
         offsets: &[usize],
         indices: &[u32],
         p_over_rho2: &[T],
         mass: &[T],
         rows: Range<usize>,
         out: &mut [[T; D]],
-    )
+    ) where [] if G::AVX2 => velocity_scatter
 }
 
 #[cfg(all(test, feature = "parallel"))]

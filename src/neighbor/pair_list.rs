@@ -352,39 +352,21 @@ impl<T: Real, const D: usize> PairList<T, D> {
     }
 }
 
-/// [`gradients_flat`], through the AVX2 copy where the CPU has it.
-///
-/// # Safety
-/// As [`gradients_flat`].
-#[inline(always)]
-unsafe fn gradients_dispatch<T, const D: usize, K, B>(
-    kernel: &K,
-    h: T,
-    domain: &B,
-    x: &[[T; D]],
-    firsts: &[u32],
-    indices: &[u32],
-    factors: &mut [T],
-) where
-    T: Real,
-    K: Kernel<T, D>,
-    B: Domain<T, D>,
-{
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F; the rest is forwarded from the caller.
-            unsafe { gradients_avx512(kernel, h, domain, x, firsts, indices, factors) };
-            return;
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2; the rest is forwarded from the caller.
-            unsafe { gradients_avx2(kernel, h, domain, x, firsts, indices, factors) };
-            return;
-        }
-    }
-    // SAFETY: forwarded from the caller.
-    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, factors) };
+target_copies! {
+    /// [`gradients_flat`], through the AVX-512F or AVX2 copy where the CPU has it.
+    ///
+    /// # Safety
+    /// As [`gradients_flat`].
+    #[inline(always)]
+    fn gradients_dispatch[T, const D: usize, K, B](
+        kernel: &K,
+        h: T,
+        domain: &B,
+        x: &[[T; D]],
+        firsts: &[u32],
+        indices: &[u32],
+        factors: &mut [T],
+    ) where [T: Real, K: Kernel<T, D>, B: Domain<T, D>] if true => gradients_flat
 }
 
 /// The gradient of every pair `(firsts[e], indices[e])`.
@@ -410,52 +392,6 @@ unsafe fn gradients_flat<T, const D: usize, K, B>(
         let (xi, xj) = unsafe { (x.get_unchecked(i as usize), x.get_unchecked(j as usize)) };
         *f = gradient_factor(kernel, domain.xij(xi, xj), h);
     }
-}
-
-/// [`gradients_flat`] compiled for AVX2.
-///
-/// # Safety
-/// As [`gradients_flat`], and the CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn gradients_avx2<T, const D: usize, K, B>(
-    kernel: &K,
-    h: T,
-    domain: &B,
-    x: &[[T; D]],
-    firsts: &[u32],
-    indices: &[u32],
-    factors: &mut [T],
-) where
-    T: Real,
-    K: Kernel<T, D>,
-    B: Domain<T, D>,
-{
-    // SAFETY: forwarded from the caller.
-    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, factors) }
-}
-
-/// [`gradients_flat`] compiled for AVX-512F.
-///
-/// # Safety
-/// As [`gradients_flat`], and the CPU must support AVX-512F.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn gradients_avx512<T, const D: usize, K, B>(
-    kernel: &K,
-    h: T,
-    domain: &B,
-    x: &[[T; D]],
-    firsts: &[u32],
-    indices: &[u32],
-    factors: &mut [T],
-) where
-    T: Real,
-    K: Kernel<T, D>,
-    B: Domain<T, D>,
-{
-    // SAFETY: forwarded from the caller.
-    unsafe { gradients_flat(kernel, h, domain, x, firsts, indices, factors) }
 }
 
 /// The scalar a pair list stores for separation `xij` ([`PairList::factors`]): in 1D
