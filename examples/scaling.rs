@@ -60,9 +60,13 @@ struct Args {
     /// Dimensions to run, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
     dims: Vec<usize>,
-    /// Target measuring time per case (s); at least 3 steps are timed.
+    /// Target measuring time per case (s), split over `--runs` runs of at least 2 steps.
     #[arg(long, default_value_t = 0.4)]
     seconds: f64,
+    /// Timed runs per case; the best time per step counts, so more runs filter out more
+    /// of a busy machine's noise.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    runs: u64,
     /// Repeats of each Table 1 run (the best wall time is reported).
     #[arg(long, default_value_t = 7)]
     repeats: usize,
@@ -187,7 +191,13 @@ fn lattice<const D: usize>(n: usize, dx: f64) -> Particles<f64, D> {
     .expect("a valid lattice")
 }
 
-fn measure<const D: usize, N>(search: N, name: &'static str, n: usize, seconds: f64) -> Row
+fn measure<const D: usize, N>(
+    search: N,
+    name: &'static str,
+    n: usize,
+    seconds: f64,
+    runs: u64,
+) -> Row
 where
     N: NeighborSearch<f64, D>,
 {
@@ -209,13 +219,13 @@ where
     let probe = Instant::now();
     sim.run(sim.t() + dt).expect("a stable run");
     let one = probe.elapsed().as_secs_f64().max(1e-9);
-    // Three timed runs of `steps / 3` steps; the best time per step counts (thread CPU
+    // `runs` timed runs of `seconds / runs` each; the best time per step counts (thread CPU
     // time in a serial build, wall time with `parallel`; see `Clock`).
-    let steps = ((seconds / one / 3.0).ceil() as u64).clamp(2, 700);
+    let steps = ((seconds / one / runs as f64).ceil() as u64).clamp(2, 700);
     let mut step_s = f64::INFINITY;
     let mut interactions_per_step = 0.0;
     let mut total_steps = 0;
-    for _ in 0..3 {
+    for _ in 0..runs {
         let clock = Clock::now();
         let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
         let t = clock.seconds() / stats.steps as f64;
@@ -433,11 +443,11 @@ fn run_rates<const D: usize>(args: &Args) {
 
 fn run_dim<const D: usize>(args: &Args, rows: &mut Vec<Row>) {
     for n in sizes(args.min_n, args.max_n) {
-        let row = measure::<D, _>(CellList::new(), "cell", n, args.seconds);
+        let row = measure::<D, _>(CellList::new(), "cell", n, args.seconds, args.runs);
         report(&row);
         rows.push(row);
         if n <= args.max_n_all_pairs {
-            let row = measure::<D, _>(AllPairs, "all", n, args.seconds);
+            let row = measure::<D, _>(AllPairs, "all", n, args.seconds, args.runs);
             report(&row);
             rows.push(row);
         }
@@ -693,6 +703,7 @@ fn main() -> ExitCode {
         common::summary_line(&[
             ("threads", threads.to_string()),
             ("huge_pages", args.huge_pages.to_string()),
+            ("runs", args.runs.to_string()),
             ("cases", rows.len().to_string()),
             ("best_1d_interactions_per_s", common::sci(best_1d)),
             ("spread_2d", format!("{:.3}", spread(&rows, 2))),
