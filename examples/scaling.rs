@@ -14,9 +14,9 @@
 //! cargo run --release --example scaling -- --no-table1 --no-steps --rates
 //! ```
 //!
-//! Time per step is the best of three timed runs: the thread's CPU time in a serial
-//! build (so that other jobs on a shared machine do not count, though their cache and
-//! memory traffic still does), wall time with `parallel`. With `parallel` the main
+//! Time per step is the best of `--runs` (default 3) timed runs: the thread's CPU time
+//! in a serial build (so that other jobs on a shared machine do not count, though their
+//! cache and memory traffic still does), wall time with `parallel`. With `parallel` the main
 //! thread joins rayon's pool as a worker (`ThreadPoolBuilder::use_current_thread`), as
 //! an application driving the solver from its own thread is advised to do.
 //!
@@ -219,8 +219,9 @@ where
     let probe = Instant::now();
     sim.run(sim.t() + dt).expect("a stable run");
     let one = probe.elapsed().as_secs_f64().max(1e-9);
-    // `runs` timed runs of `seconds / runs` each; the best time per step counts (thread CPU
-    // time in a serial build, wall time with `parallel`; see `Clock`).
+    // `runs` timed runs of about `seconds / runs` each (2 to 700 steps); the best time
+    // per step counts (thread CPU time in a serial build, wall time with `parallel`; see
+    // `Clock`).
     let steps = ((seconds / one / runs as f64).ceil() as u64).clamp(2, 700);
     let mut step_s = f64::INFINITY;
     let mut interactions_per_step = 0.0;

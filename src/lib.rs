@@ -54,6 +54,7 @@
 #![deny(missing_docs)]
 #![warn(clippy::all)]
 
+// First: its macro is visible only to the modules declared after it.
 #[macro_use]
 mod simd;
 

@@ -240,9 +240,10 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// `rij`; in 2D and 3D `dW/dr / r`. The rate loops must then be given these same
     /// positions (the simulation driver updates the factors after every move).
     ///
-    /// This is a map over the pairs with no reduction: on x86-64 CPUs with AVX2 it runs
-    /// a vectorised copy of the same loop (chosen at run time), which gives bitwise the
-    /// same gradients as the scalar one (no reassociation, no fused multiply-add).
+    /// This is a map over the pairs with no reduction: on x86-64 CPUs with AVX-512F or
+    /// AVX2 it runs a vectorised copy of the same loop (chosen at run time), which gives
+    /// bitwise the same gradients as the scalar one (no reassociation, no fused
+    /// multiply-add).
     ///
     /// When the gradients are not stored ([`gradients_stored`](Self::gradients_stored)
     /// is `false`) it only records the domain's periodic box (the
