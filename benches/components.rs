@@ -125,15 +125,15 @@ fn rates_dim<const D: usize>(c: &mut Criterion) {
             pairs: &pairs,
         };
         let len = particles.len();
-        let mut scratch = Vec::new();
+        let mut engine = PairEngine::new();
         let mut drho_rate = vec![0.0; len];
         let mut u_rate = vec![[0.0; D]; len];
         group.throughput(Throughput::Elements(pairs.fluid_entries()));
         group.bench_function(BenchmarkId::new("density_rate_pairs", n), |b| {
-            b.iter(|| eq.density_rate_pairs(&context, &particles, &mut scratch, &mut drho_rate))
+            b.iter(|| engine.density_rate(&eq, &context, &particles, &mut drho_rate))
         });
         group.bench_function(BenchmarkId::new("velocity_rate_pairs", n), |b| {
-            b.iter(|| eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut u_rate))
+            b.iter(|| engine.velocity_rate(&eq, &context, &particles, &mut u_rate))
         });
         // The same rates with the gradients evaluated inside the loops (what
         // `GradientStorage::Auto` chooses for lists above AUTO_STORED_MAX_BYTES).
@@ -147,13 +147,19 @@ fn rates_dim<const D: usize>(c: &mut Criterion) {
             pairs: &fly,
         };
         group.bench_function(BenchmarkId::new("density_rate_pairs_on_the_fly", n), |b| {
-            b.iter(|| eq.density_rate_pairs(&fly_context, &particles, &mut scratch, &mut drho_rate))
+            b.iter(|| engine.density_rate(&eq, &fly_context, &particles, &mut drho_rate))
         });
         group.bench_function(BenchmarkId::new("velocity_rate_pairs_on_the_fly", n), |b| {
-            b.iter(|| eq.velocity_rate_pairs(&fly_context, &particles, &mut scratch, &mut u_rate))
+            b.iter(|| engine.velocity_rate(&eq, &fly_context, &particles, &mut u_rate))
         });
-        group.bench_function(BenchmarkId::new("density_rate_full_rows", n), |b| {
-            b.iter(|| eq.density_rate(&CubicSpline, h, &particles, &full, &mut drho_rate))
+        // The kernel-corrected equations on the same list: what the correction costs.
+        let kgc = CorrectedAcoustics::new(1.0, 340.0).unwrap();
+        let mut kgc_engine = PairEngine::new();
+        group.bench_function(BenchmarkId::new("density_rate_kgc", n), |b| {
+            b.iter(|| kgc_engine.density_rate(&kgc, &context, &particles, &mut drho_rate))
+        });
+        group.bench_function(BenchmarkId::new("velocity_rate_kgc", n), |b| {
+            b.iter(|| kgc_engine.velocity_rate(&kgc, &context, &particles, &mut u_rate))
         });
         let mut pairs_mut = pairs.clone();
         group.throughput(Throughput::Elements(pairs.pair_count() as u64));

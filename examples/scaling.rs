@@ -39,9 +39,10 @@ mod common;
 use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
-    permuted, spatial_order, AcousticEquations, AllPairs, CellList, CubicSpline, GradientStorage,
-    LinearAcoustics, NeighborList, NeighborSearch, NoSource, Open, PairContext, PairList,
-    Particles, Pipe1d, PlaneWave, Role, SimulationBuilder, Trim,
+    permuted, spatial_order, AcousticEquations, AllPairs, CellList, CorrectedAcoustics,
+    CubicSpline, GradientStorage, LinearAcoustics, MirrorWalls, NeighborList, NeighborSearch,
+    NoSource, Open, PairContext, PairEngine, PairList, Particles, Pipe1d, PlaneWave, Role,
+    SimulationBuilder, Sponge, SpongeLayer, Trim, Wall,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -60,6 +61,12 @@ struct Args {
     /// Dimensions to run, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
     dims: Vec<usize>,
+    /// Equations of the whole-step runs, comma separated: `linear` (the paper's),
+    /// `kgc` (kernel gradient correction), `walls` (rigid mirror walls on every face of
+    /// the lattice), `sponge` (an absorbing layer a tenth of the side deep on every face).
+    /// Each case's line gives its ns per pair and, after `linear`, the ratio to it.
+    #[arg(long, value_delimiter = ',', default_value = "linear")]
+    equations: Vec<Equations>,
     /// Target measuring time per case (s), split over `--runs` runs of at least 2 steps.
     #[arg(long, default_value_t = 0.4)]
     seconds: f64,
@@ -94,6 +101,30 @@ struct Args {
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
+}
+
+/// The equations of a whole-step run (`--equations`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Equations {
+    /// The paper's linear acoustics.
+    Linear,
+    /// Linear acoustics with the kernel gradient correction.
+    Kgc,
+    /// Linear acoustics in a box of rigid mirror walls.
+    Walls,
+    /// Linear acoustics with absorbing layers on every face.
+    Sponge,
+}
+
+impl Equations {
+    fn name(self) -> &'static str {
+        match self {
+            Equations::Linear => "linear",
+            Equations::Kgc => "kgc",
+            Equations::Walls => "walls",
+            Equations::Sponge => "sponge",
+        }
+    }
 }
 
 /// The example's global allocator: the system allocator, except that allocations of at
@@ -162,6 +193,7 @@ static ALLOCATOR: HugePages = HugePages;
 struct Row {
     dim: usize,
     search: &'static str,
+    equations: Equations,
     n: usize,
     pairs: usize,
     steps: u64,
@@ -169,6 +201,9 @@ struct Row {
     step_s: f64,
     interactions_per_s: f64,
     ns_per_particle_step: f64,
+    /// Time per step over the pairs of the half list (the same pairs for every
+    /// equation of a scene).
+    ns_per_pair: f64,
 }
 
 /// A lattice of about `n` particles in `D` dimensions with a standing wave.
@@ -191,9 +226,13 @@ fn lattice<const D: usize>(n: usize, dx: f64) -> Particles<f64, D> {
     .expect("a valid lattice")
 }
 
+/// Measures `kind` on the lattice of about `n` particles (spacing 1 cm): the walls sit
+/// half a spacing outside the lattice's faces, the sponge layers start a tenth of the
+/// side inside them.
 fn measure<const D: usize, N>(
     search: N,
     name: &'static str,
+    kind: Equations,
     n: usize,
     seconds: f64,
     runs: u64,
@@ -202,12 +241,67 @@ where
     N: NeighborSearch<f64, D>,
 {
     let dx = 0.01;
+    let side = lattice::<D>(n, dx).x().iter().fold(0.0_f64, |m, x| m.max(x[0])) + dx;
+    let linear = LinearAcoustics::new(1.0, 340.0).expect("valid equations");
+    // Planes at `low` and `high` along every axis, with their normals into the lattice.
+    let faces = |low: f64, high: f64| -> Vec<([f64; D], [f64; D])> {
+        (0..D)
+            .flat_map(|k| {
+                let unit: [f64; D] = core::array::from_fn(|c| if c == k { 1.0 } else { 0.0 });
+                [(unit.map(|c| c * low), unit), (unit.map(|c| c * high), unit.map(|c| -c))]
+            })
+            .collect()
+    };
+    match kind {
+        Equations::Linear => measure_with::<D, _, _>(search, name, kind, n, seconds, runs, linear),
+        Equations::Kgc => {
+            let kgc = CorrectedAcoustics::new(1.0, 340.0).expect("valid equations");
+            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, kgc)
+        }
+        Equations::Walls => {
+            let walls = faces(-0.5 * dx, side - 0.5 * dx)
+                .into_iter()
+                .map(|(point, normal)| Wall::rigid(point, normal).expect("a valid wall"))
+                .collect();
+            let walls = MirrorWalls::new(linear, walls);
+            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, walls)
+        }
+        Equations::Sponge => {
+            let depth = 0.1 * side;
+            let layers = faces(depth, side - depth)
+                .into_iter()
+                .map(|(point, normal)| {
+                    let inward = normal.map(|c| -c);
+                    SpongeLayer::with_round_trip(point, inward, depth, 340.0, 1e-3)
+                        .expect("a valid layer")
+                })
+                .collect();
+            let sponge = Sponge::new(linear, layers);
+            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, sponge)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn measure_with<const D: usize, N, E>(
+    search: N,
+    name: &'static str,
+    kind: Equations,
+    n: usize,
+    seconds: f64,
+    runs: u64,
+    equations: E,
+) -> Row
+where
+    N: NeighborSearch<f64, D>,
+    E: AcousticEquations<f64, D>,
+{
+    let dx = 0.01;
     let h = if D == 1 { 3.25 * dx } else { 1.3 * dx };
     let c0 = 340.0;
     let dt = 0.05 * h / c0;
     let particles = lattice::<D>(n, dx);
     let n = particles.len();
-    let equations = LinearAcoustics::new(1.0, c0).expect("valid equations");
     let start = Instant::now();
     let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, dt)
         .search(search)
@@ -234,11 +328,14 @@ where
         interactions_per_step = stats.interactions as f64 / stats.steps as f64;
         total_steps += stats.steps;
     }
+    let pairs = sim.pairs().pair_count();
     Row {
         dim: D,
         search: name,
+        equations: kind,
         n,
-        pairs: sim.pairs().pair_count(),
+        pairs,
+        ns_per_pair: step_s / pairs.max(1) as f64 * 1e9,
         steps: total_steps,
         build_s,
         step_s,
@@ -308,7 +405,7 @@ fn compare_rates<const D: usize>(n: usize, repeats: usize) {
         })
         .collect();
     let len = particles.len();
-    let mut scratch = Vec::new();
+    let mut engine = PairEngine::new();
     let mut drho_rate = vec![0.0; len];
     let mut u_rate = vec![[0.0; D]; len];
     let reps = ((2e7 / (lists[0].pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
@@ -331,13 +428,13 @@ fn compare_rates<const D: usize>(n: usize, repeats: usize) {
                         neighbors: &full,
                         pairs: &pairs,
                     };
-                    eq.velocity_rate_pairs(&context, &particles, &mut scratch, &mut u_rate);
-                    eq.density_rate_pairs(&context, &particles, &mut scratch, &mut drho_rate);
+                    engine.velocity_rate(&eq, &context, &particles, &mut u_rate);
+                    engine.density_rate(&eq, &context, &particles, &mut drho_rate);
                 }
                 let t = start.seconds() / reps as f64;
                 *best = best.min(t);
-                check[v] = drho_rate.iter().map(|r| r.abs()).sum::<f64>()
-                    + u_rate.iter().flatten().map(|r| r.abs()).sum::<f64>();
+                check[v] = drho_rate.iter().map(|r: &f64| r.abs()).sum::<f64>()
+                    + u_rate.iter().flatten().map(|r: &f64| r.abs()).sum::<f64>();
             }
         }
     }
@@ -369,7 +466,7 @@ fn time_rates<const D: usize>(
     let mut pairs = PairList::new();
     pairs.build(&full, particles.role());
     let len = particles.len();
-    let mut scratch = Vec::new();
+    let mut engine = PairEngine::new();
     let mut drho_rate = vec![0.0; len];
     let mut u_rate = vec![[0.0; D]; len];
     let reps = ((2e7 / (pairs.pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
@@ -384,8 +481,8 @@ fn time_rates<const D: usize>(
                 neighbors: &full,
                 pairs: &pairs,
             };
-            eq.velocity_rate_pairs(&context, particles, &mut scratch, &mut u_rate);
-            eq.density_rate_pairs(&context, particles, &mut scratch, &mut drho_rate);
+            engine.velocity_rate(&eq, &context, particles, &mut u_rate);
+            engine.density_rate(&eq, &context, particles, &mut drho_rate);
         }
         best = best.min(start.seconds() / reps as f64);
     }
@@ -444,30 +541,46 @@ fn run_rates<const D: usize>(args: &Args) {
 
 fn run_dim<const D: usize>(args: &Args, rows: &mut Vec<Row>) {
     for n in sizes(args.min_n, args.max_n) {
-        let row = measure::<D, _>(CellList::new(), "cell", n, args.seconds, args.runs);
-        report(&row);
-        rows.push(row);
-        if n <= args.max_n_all_pairs {
-            let row = measure::<D, _>(AllPairs, "all", n, args.seconds, args.runs);
-            report(&row);
+        // Every equation on the same scene, one after the other, so that their ratios
+        // come from one process on one machine state.
+        let mut linear_ns = None;
+        for &kind in &args.equations {
+            let row = measure::<D, _>(CellList::new(), "cell", kind, n, args.seconds, args.runs);
+            if kind == Equations::Linear {
+                linear_ns = Some(row.ns_per_pair);
+            }
+            report(&row, linear_ns);
             rows.push(row);
+            if n <= args.max_n_all_pairs {
+                let row = measure::<D, _>(AllPairs, "all", kind, n, args.seconds, args.runs);
+                report(&row, None);
+                rows.push(row);
+            }
         }
     }
 }
 
-fn report(r: &Row) {
+fn report(r: &Row, linear_ns_per_pair: Option<f64>) {
+    let ratio = match linear_ns_per_pair {
+        Some(linear) if r.equations != Equations::Linear => {
+            format!(" ratio_to_linear={:.3}", r.ns_per_pair / linear)
+        }
+        _ => String::new(),
+    };
     println!(
-        "D={} search={:<4} N={:>8} pairs={:>9} steps={:>5} build_s={:.4} step_s={:.3e} \
-         interactions_per_s={:.3e} ns_per_particle_step={:.2}",
+        "D={} search={:<4} equations={:<6} N={:>8} pairs={:>9} steps={:>5} build_s={:.4} \
+         step_s={:.3e} interactions_per_s={:.3e} ns_per_particle_step={:.2} ns_per_pair={:.3}{ratio}",
         r.dim,
         r.search,
+        r.equations.name(),
         r.n,
         r.pairs,
         r.steps,
         r.build_s,
         r.step_s,
         r.interactions_per_s,
-        r.ns_per_particle_step
+        r.ns_per_particle_step,
+        r.ns_per_pair,
     );
 }
 
@@ -699,10 +812,17 @@ fn main() -> ExitCode {
         .filter(|r| r.dim == 1)
         .map(|r| r.interactions_per_s)
         .fold(0.0, f64::max);
+    // The last case run (the largest N of the last dimension and equations).
+    let last = rows.iter().rev().find(|r| r.search == "cell").or(rows.last());
+    let last_case = |value: fn(&Row) -> String| last.map_or_else(|| "NaN".to_string(), value);
     println!(
         "{}",
         common::summary_line(&[
             ("threads", threads.to_string()),
+            ("equations", last_case(|r| r.equations.name().to_string())),
+            ("ns_per_pair", last_case(|r| format!("{:.3}", r.ns_per_pair))),
+            ("build_s", last_case(|r| format!("{:.4}", r.build_s))),
+            ("step_s", last_case(|r| format!("{:.3e}", r.step_s))),
             ("huge_pages", args.huge_pages.to_string()),
             ("runs", args.runs.to_string()),
             ("cases", rows.len().to_string()),

@@ -61,6 +61,7 @@ mod simd;
 pub mod analytic;
 pub mod boundary;
 pub mod cylindrical_wave;
+pub mod engine;
 pub mod equations;
 pub mod error;
 pub mod integrator;
@@ -85,9 +86,12 @@ pub mod vtk;
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
 pub use cylindrical_wave::CylindricalWave;
+pub use engine::{
+    evaluate_rates, Continuity, Momentum, Pair, PairContext, PairEngine, PairEquation,
+    ParticleState, RowContext,
+};
 pub use equations::{
-    AcousticEquations, CorrectedAcoustics, LinearAcoustics, Linearisation, PairContext, PairState,
-    PairwiseEquations,
+    AcousticEquations, CorrectedAcoustics, CorrectedSum, LinearAcoustics, Linearisation,
 };
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};

@@ -6,7 +6,7 @@
 //! the widest copy the CPU supports. Every copy is the same source, with no
 //! reassociation and no fused multiply-add, so all give bitwise the same results.
 
-/// Defines `unsafe fn $name<generics>(args) where bounds`: `$inner(args)` run through
+/// Defines `$vis unsafe fn $name<generics>(args) where bounds`: `$inner(args)` run through
 /// a copy compiled for AVX-512F or AVX2 where the CPU has it and `$wanted` holds, else
 /// the baseline one. `$wanted` may name the generics (a constant of a type parameter,
 /// say); the attributes (docs, `#[inline]`) go on the dispatcher.
@@ -16,12 +16,12 @@
 macro_rules! target_copies {
     (
         $(#[$attribute:meta])*
-        fn $name:ident[$($generics:tt)*]($($arg:ident: $ty:ty),* $(,)?)
+        $vis:vis fn $name:ident[$($generics:tt)*]($($arg:ident: $ty:ty),* $(,)?)
         where [$($bounds:tt)*]
         if $wanted:expr => $inner:ident
     ) => {
         $(#[$attribute])*
-        unsafe fn $name<$($generics)*>($($arg: $ty),*)
+        $vis unsafe fn $name<$($generics)*>($($arg: $ty),*)
         where
             $($bounds)*
         {

@@ -32,7 +32,7 @@
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
-use crate::equations::PairContext;
+use crate::engine::{PairContext, PairEngine};
 use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
@@ -122,7 +122,11 @@ pub struct StepView<'a, T, const D: usize> {
 
 /// The physical part of a simulation: what the integrator sees through [`AcousticSystem`].
 #[derive(Debug, Clone)]
-struct SphSystem<T, const D: usize, K, N, E, S, B> {
+struct SphSystem<T, const D: usize, K, N, E, S, B>
+where
+    T: Real,
+    E: AcousticEquations<T, D>,
+{
     particles: Particles<T, D>,
     kernel: K,
     h: T,
@@ -131,7 +135,7 @@ struct SphSystem<T, const D: usize, K, N, E, S, B> {
     neighbors: NeighborList,
     pairs: PairList<T, D>,
     gradients_valid: bool,
-    scratch: Vec<T>,
+    engine: PairEngine<T, D, E>,
     skin: T,
     x_at_build: Vec<[T; D]>,
     builds: u64,
@@ -149,6 +153,7 @@ struct SphSystem<T, const D: usize, K, N, E, S, B> {
 impl<T, const D: usize, K, N, E, S, B> SphSystem<T, D, K, N, E, S, B>
 where
     T: Real,
+    E: AcousticEquations<T, D>,
     K: Kernel<T, D>,
     N: NeighborSearch<T, D>,
     B: Domain<T, D>,
@@ -338,8 +343,8 @@ where
             neighbors: &self.neighbors,
             pairs: &self.pairs,
         };
-        self.equations
-            .density_rate_pairs(&context, &self.particles, &mut self.scratch, out)
+        self.engine
+            .density_rate(&self.equations, &context, &self.particles, out)
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
@@ -350,8 +355,8 @@ where
             neighbors: &self.neighbors,
             pairs: &self.pairs,
         };
-        self.equations
-            .velocity_rate_pairs(&context, &self.particles, &mut self.scratch, out)
+        self.engine
+            .velocity_rate(&self.equations, &context, &self.particles, out)
     }
 }
 
@@ -370,7 +375,10 @@ pub struct Simulation<
     I = LeapFrog<T, D>,
     S = PlaneWave<T, D>,
     B = Open,
-> {
+> where
+    T: Real,
+    E: AcousticEquations<T, D>,
+{
     system: SphSystem<T, D, K, N, E, S, B>,
     integrator: I,
     original_indices: Vec<usize>,
@@ -684,7 +692,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             neighbors: NeighborList::new(),
             pairs: PairList::with_storage(self.settings.gradient_storage),
             gradients_valid: false,
-            scratch: Vec::new(),
+            engine: PairEngine::new(),
             skin,
             x_at_build: Vec::new(),
             builds: 0,
@@ -877,7 +885,9 @@ where
     }
 }
 
-impl<T: Real, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B> {
+impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
+    Simulation<T, D, K, N, E, I, S, B>
+{
     /// The particles.
     pub fn particles(&self) -> &Particles<T, D> {
         &self.system.particles
@@ -1041,10 +1051,23 @@ mod tests {
     }
 
     #[test]
-    fn equations_without_pair_rates_refuse_a_periodic_box() {
+    fn mirror_walls_refuse_a_periodic_box() {
         let dx = 0.01;
         let ring = PeriodicBox::new([0.0], [200.0 * dx], [true]).unwrap();
-        let equations = crate::CorrectedAcoustics::new(1.0, 340.0).unwrap();
+        // Images are placed in open space; the corrected equations run in the box.
+        let corrected = crate::CorrectedAcoustics::new(1.0, 340.0).unwrap();
+        let built = SimulationBuilder::new(
+            ring_particles(200, 1, dx),
+            corrected,
+            NoSource,
+            1.3 * dx,
+            1e-6,
+        )
+        .domain(ring)
+        .build();
+        assert!(built.is_ok());
+        let wall = crate::Wall::rigid([-0.5 * dx], [1.0]).unwrap();
+        let equations = crate::MirrorWalls::new(LinearAcoustics::new(1.0, 340.0).unwrap(), vec![wall]);
         let built = SimulationBuilder::new(
             ring_particles(200, 1, dx),
             equations,

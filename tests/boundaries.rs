@@ -88,16 +88,10 @@ fn mirror_equals_ghosts<const D: usize>(normal: [f64; D]) {
             let n = p.len();
 
             let list = all_pairs(p.x(), 2.0 * h);
-            let mut drate = vec![0.0; n];
-            let mut urate = vec![[0.0; D]; n];
-            mirrored.density_rate(&CubicSpline, h, &p, &list, &mut drate);
-            mirrored.velocity_rate(&CubicSpline, h, &p, &list, &mut urate);
+            let (drate, urate, _) = evaluate_rates(&mirrored, &CubicSpline, h, &p, &list);
 
             let glist = all_pairs(ghosts.x(), 2.0 * h);
-            let mut gd = vec![0.0; 2 * n];
-            let mut gu = vec![[0.0; D]; 2 * n];
-            linear.density_rate(&CubicSpline, h, &ghosts, &glist, &mut gd);
-            linear.velocity_rate(&CubicSpline, h, &ghosts, &glist, &mut gu);
+            let (gd, gu, _) = evaluate_rates(&linear, &CubicSpline, h, &ghosts, &glist);
 
             let dscale = gd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let uscale = gu.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -139,14 +133,9 @@ fn absent_boundaries_cost_nothing() {
     let list = all_pairs(p.x(), 2.0 * h);
     let linear = LinearAcoustics::new(1.0, 340.0).unwrap();
     let wrapped = Sponge::new(MirrorWalls::new(linear, Vec::new()), Vec::new());
-    let n = p.len();
-    let (mut d0, mut d1) = (vec![0.0; n], vec![1.0; n]);
-    let (mut u0, mut u1) = (vec![[0.0; 2]; n], vec![[1.0; 2]; n]);
-    let c0 = linear.density_rate(&CubicSpline, h, &p, &list, &mut d0);
-    let c1 = wrapped.density_rate(&CubicSpline, h, &p, &list, &mut d1);
-    let v0 = linear.velocity_rate(&CubicSpline, h, &p, &list, &mut u0);
-    let v1 = wrapped.velocity_rate(&CubicSpline, h, &p, &list, &mut u1);
-    assert_eq!((c0, v0), (c1, v1));
+    let (d0, u0, c0) = evaluate_rates(&linear, &CubicSpline, h, &p, &list);
+    let (d1, u1, c1) = evaluate_rates(&wrapped, &CubicSpline, h, &p, &list);
+    assert_eq!(c0, c1);
     assert!(d0.iter().zip(&d1).all(|(a, b)| a.to_bits() == b.to_bits()));
     assert!(u0
         .iter()
@@ -155,43 +144,44 @@ fn absent_boundaries_cost_nothing() {
         .all(|(a, b)| a.to_bits() == b.to_bits()));
     // A wall too far away to matter adds no pair either.
     let far = MirrorWalls::new(linear, vec![wall]);
-    assert_eq!(far.density_rate(&CubicSpline, h, &p, &list, &mut d1), c0);
+    let (d1, _, c1) = evaluate_rates(&far, &CubicSpline, h, &p, &list);
+    assert_eq!(c1, c0);
     assert!(d0.iter().zip(&d1).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
 
-/// The pair terms of LinearAcoustics add up to its full-row rates.
+/// The engine's rates of LinearAcoustics equal the paper's eqs (10)-(11) summed row by
+/// row over the full neighbour list, written out here as the oracle.
 #[test]
-fn pair_terms_sum_to_the_rates() {
+fn engine_rates_equal_the_papers_sums_over_full_rows() {
     let wall = Wall::rigid([-10.0, -10.0], [1.0, 0.0]).unwrap();
     let p = scene(&wall, 0.1, 7);
     let h = 0.13;
     let list = all_pairs(p.x(), 2.0 * h);
     for linearisation in [Linearisation::Paper, Linearisation::Strict] {
-        let eq = LinearAcoustics::new(1.1, 340.0)
+        let (rho0, c0) = (1.1, 340.0);
+        let eq = LinearAcoustics::new(rho0, c0)
             .unwrap()
             .with_linearisation(linearisation);
-        let n = p.len();
-        let mut d = vec![0.0; n];
-        let mut u = vec![[0.0; 2]; n];
-        eq.density_rate(&CubicSpline, h, &p, &list, &mut d);
-        eq.velocity_rate(&CubicSpline, h, &p, &list, &mut u);
-        let state = |i: usize| PairState {
-            u: p.u()[i],
-            drho: p.drho()[i],
-            mass: p.mass()[i],
+        let (d, u, _) = evaluate_rates(&eq, &CubicSpline, h, &p, &list);
+        let rho = |i: usize| match linearisation {
+            Linearisation::Paper => rho0 + p.drho()[i],
+            Linearisation::Strict => rho0,
         };
-        for i in 0..n {
+        let pressure_over_rho2 = |i: usize| c0 * c0 * p.drho()[i] / (rho(i) * rho(i));
+        for i in 0..p.len() {
             let (mut sd, mut su) = (0.0, [0.0; 2]);
             for &j in list.neighbors(i) {
                 let j = j as usize;
                 let xij = [p.x()[i][0] - p.x()[j][0], p.x()[i][1] - p.x()[j][1]];
                 let r = (xij[0] * xij[0] + xij[1] * xij[1]).sqrt();
                 let grad = Kernel::<f64, 2>::gradient(&CubicSpline, xij, r, h);
-                sd += eq.density_pair(&state(i), &state(j), &grad);
-                let t = eq.velocity_pair(&state(i), &state(j), &grad);
-                su[0] += t[0];
-                su[1] += t[1];
+                let uij = [p.u()[i][0] - p.u()[j][0], p.u()[i][1] - p.u()[j][1]];
+                sd += p.mass()[j] / rho(j) * (uij[0] * grad[0] + uij[1] * grad[1]);
+                let factor = p.mass()[j] * (pressure_over_rho2(i) + pressure_over_rho2(j));
+                su[0] -= factor * grad[0];
+                su[1] -= factor * grad[1];
             }
+            sd *= rho(i);
             assert!((sd - d[i]).abs() <= 1e-12 * (1.0 + d[i].abs()));
             assert!((su[0] - u[i][0]).abs() <= 1e-10 * (1.0 + u[i][0].abs()));
             assert!((su[1] - u[i][1]).abs() <= 1e-10 * (1.0 + u[i][1].abs()));

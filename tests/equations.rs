@@ -30,8 +30,7 @@ proptest! {
         let eq = LinearAcoustics::new(1.2, 340.0).unwrap().with_linearisation(linearisation);
         let h = 1.3 * dx;
         let list = all_pairs(p.x(), 2.0 * h);
-        let mut a = vec![[0.0; 2]; 64];
-        eq.velocity_rate(&CubicSpline, h, &p, &list, &mut a);
+        let (_, a, _) = evaluate_rates(&eq, &CubicSpline, h, &p, &list);
         let mut total = [0.0f64; 2];
         let mut scale = 0.0f64;
         for (m, a) in p.mass().iter().zip(&a) {
@@ -83,10 +82,7 @@ fn rates_are_consistent_with_the_continuum_equations_2d() {
         .unwrap()
         .with_linearisation(Linearisation::Strict);
     let list = all_pairs(p.x(), 2.0 * h);
-    let mut a = vec![[0.0; 2]; n * n];
-    let mut r = vec![0.0; n * n];
-    eq.velocity_rate(&CubicSpline, h, &p, &list, &mut a);
-    eq.density_rate(&CubicSpline, h, &p, &list, &mut r);
+    let (r, a, _) = evaluate_rates(&eq, &CubicSpline, h, &p, &list);
     let centre = n / 2 * n + n / 2;
     assert_relative_eq!(a[centre][0], -b[0] / rho0, max_relative = 3e-3);
     assert_relative_eq!(a[centre][1], -b[1] / rho0, max_relative = 3e-3);
@@ -117,8 +113,7 @@ fn rates_are_exact_for_linear_fields_in_1d_at_whole_h_ratio() {
         let eq = LinearAcoustics::new(rho0, c0)
             .unwrap()
             .with_linearisation(Linearisation::Strict);
-        let mut a = vec![[0.0]; n];
-        eq.velocity_rate(&CubicSpline, h, &p, &all_pairs(p.x(), 2.0 * h), &mut a);
+        let (_, a, _) = evaluate_rates(&eq, &CubicSpline, h, &p, &all_pairs(p.x(), 2.0 * h));
         assert_relative_eq!(
             a[n / 2][0],
             -7.0 / rho0 * lattice_factor,
@@ -142,8 +137,7 @@ fn driven_rows_are_zero() {
         .for_each(|(i, d)| *d = 1e-4 * i as f64);
     let eq = LinearAcoustics::new(1.0, 340.0).unwrap();
     let list = all_pairs(p.x(), 0.26);
-    let mut a = vec![[1.0]; 10];
-    eq.velocity_rate(&CubicSpline, 0.13, &p, &list, &mut a);
+    let (_, a, _) = evaluate_rates(&eq, &CubicSpline, 0.13, &p, &list);
     assert!(a[..5].iter().all(|v| v[0] == 0.0));
     assert!(a[5..].iter().all(|v| v[0] != 0.0));
 }

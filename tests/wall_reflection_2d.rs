@@ -106,10 +106,11 @@ fn bad_parameters_are_errors() {
     assert!(bad.validate().is_err());
 }
 
-/// The mirror walls' pair-list rates (what the simulation calls) equal their full-row
-/// rates, images included, for a rigid and a soft wall at an oblique angle.
+/// The mirror walls' rates are bitwise the same with stored gradients and with gradients
+/// evaluated in the pair loop, images included, for a rigid and a soft wall at an
+/// oblique angle; the images change the rates of the rows near the wall only.
 #[test]
-fn mirror_walls_pair_rates_equal_full_row_rates() {
+fn mirror_walls_rates_are_the_same_for_every_gradient_storage() {
     use sph_acoustics::*;
     let dx = 0.1;
     let h = 2.0 * dx;
@@ -133,39 +134,40 @@ fn mirror_walls_pair_rates_equal_full_row_rates() {
     let radius = Kernel::<f64, 2>::support_radius(&CubicSpline, h) + 0.1 * h;
     let mut neighbors = NeighborList::new();
     CellList::new().find(particles.x(), radius, &mut neighbors);
-    let mut pairs = PairList::new();
-    pairs.build(&neighbors, particles.role());
-    pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
-    let context = PairContext {
-        kernel: &CubicSpline,
-        h,
-        neighbors: &neighbors,
-        pairs: &pairs,
+    let rates = |eq: &MirrorWalls<LinearAcoustics<f64>, f64, 2>, storage| {
+        let mut pairs = PairList::with_storage(storage);
+        pairs.build(&neighbors, particles.role());
+        pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+        let context = PairContext {
+            kernel: &CubicSpline,
+            h,
+            neighbors: &neighbors,
+            pairs: &pairs,
+        };
+        let mut engine = PairEngine::new();
+        let (mut density, mut velocity) = (vec![0.0; n], vec![[0.0; 2]; n]);
+        let terms = engine.density_rate(eq, &context, &particles, &mut density)
+            + engine.velocity_rate(eq, &context, &particles, &mut velocity);
+        let bits: Vec<u64> = density
+            .iter()
+            .chain(velocity.iter().flatten())
+            .map(|v| v.to_bits())
+            .collect();
+        (bits, terms)
     };
+    let bare = rates(&MirrorWalls::new(linear, Vec::new()), GradientStorage::Stored);
     for wall in [
         Wall::rigid([0.0, -0.2], [-0.3, 1.0]).unwrap(),
         Wall::soft([0.0, -0.2], [-0.3, 1.0]).unwrap(),
     ] {
         let eq = MirrorWalls::new(linear, vec![wall]);
-        let (mut full, mut fast) = (vec![0.0; n], vec![0.0; n]);
-        let a = eq.density_rate(&CubicSpline, h, &particles, &neighbors, &mut full);
-        let b = eq.density_rate_pairs(&context, &particles, &mut Vec::new(), &mut fast);
-        assert_eq!(a, b);
-        let scale = full.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        for (p, q) in full.iter().zip(&fast) {
-            assert!((p - q).abs() <= 1e-12 * scale, "{p} {q}");
-        }
-        let (mut full, mut fast) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
-        let a = eq.velocity_rate(&CubicSpline, h, &particles, &neighbors, &mut full);
-        let b = eq.velocity_rate_pairs(&context, &particles, &mut Vec::new(), &mut fast);
-        assert_eq!(a, b);
-        let scale = full
-            .iter()
-            .fold(0.0_f64, |m, v| m.max(v[0].abs()).max(v[1].abs()));
-        for (p, q) in full.iter().zip(&fast) {
-            for k in 0..2 {
-                assert!((p[k] - q[k]).abs() <= 1e-12 * scale, "{p:?} {q:?}");
-            }
-        }
+        let stored = rates(&eq, GradientStorage::Stored);
+        assert_eq!(stored, rates(&eq, GradientStorage::OnTheFly));
+        assert!(stored.1 > bare.1, "image terms counted");
+        let changed = (0..n)
+            .filter(|&i| stored.0[i] != bare.0[i])
+            .inspect(|&i| assert!(wall.signed_distance(&particles.x()[i]) < 2.0 * h))
+            .count();
+        assert!(changed > 0, "the wall acts");
     }
 }

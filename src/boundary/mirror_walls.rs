@@ -1,14 +1,16 @@
 //! Plane walls by mirror images, as a wrapper around pairwise equations.
 
 use super::wall::Wall;
-use crate::equations::{AcousticEquations, PairContext, PairState, PairwiseEquations};
+use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState, RowContext};
+use crate::equations::AcousticEquations;
 use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
-use crate::particles::{Particles, Role};
 use crate::scalar::{dot, norm_squared, sub, Real};
 
 /// Equations `E` with plane walls: the rates of `E` plus, for every [`Wall`], the pair
-/// terms of the mirror images of the particles across it.
+/// terms of the mirror images of the particles across it, added to each row's sum
+/// before `E`'s finish ([`PairEquation::add_images`]; for
+/// [`CorrectedAcoustics`](crate::CorrectedAcoustics) the images complete the correction
+/// matrix too).
 ///
 /// The image of particle `j` across a wall sits at $\mathbf x_j' = \mathbf x_j - 2 d_j \mathbf n$
 /// ($d_j$ the distance from the wall, $\mathbf n$ the normal into the fluid) and carries
@@ -37,14 +39,20 @@ use crate::scalar::{dot, norm_squared, sub, Real};
 /// use sph_acoustics::*;
 ///
 /// // Two particles next to a rigid wall at x = 0: the images complete the support.
-/// let particles = Particles::<f64, 1>::at_rest(vec![[0.05], [0.15]], 0.1, vec![Role::Fluid; 2]).unwrap();
-/// let eq = MirrorWalls::new(LinearAcoustics::new(1.0, 340.0).unwrap(), vec![Wall::rigid([0.0], [1.0]).unwrap()]);
+/// let particles = Particles::<f64, 1>::at_rest(vec![[0.05], [0.15]], 0.1, vec![Role::Fluid; 2])?;
+/// let eq = MirrorWalls::new(LinearAcoustics::new(1.0, 340.0)?, vec![Wall::rigid([0.0], [1.0])?]);
+/// let (kernel, h) = (CubicSpline, 0.13);
 /// let mut neighbors = NeighborList::new();
 /// AllPairs.find(particles.x(), 0.26, &mut neighbors);
+/// let mut pairs = PairList::new();
+/// pairs.build(&neighbors, particles.role());
+/// pairs.update_gradients(&kernel, h, &Open, particles.x());
+/// let context = PairContext { kernel: &kernel, h, neighbors: &neighbors, pairs: &pairs };
 /// let mut rate = vec![0.0; 2];
-/// let pairs = eq.density_rate(&CubicSpline, 0.13, &particles, &neighbors, &mut rate);
-/// assert_eq!(pairs, 2 + 3); // two direct pairs; images: 0 sees both, 1 sees that of 0
+/// let terms = PairEngine::new().density_rate(&eq, &context, &particles, &mut rate);
+/// assert_eq!(terms, 2 + 3); // two direct pair entries; images: 0 sees both, 1 sees that of 0
 /// assert_eq!(rate, vec![0.0, 0.0]); // fluid at rest stays at rest
+/// # Ok::<(), sph_acoustics::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MirrorWalls<E, T, const D: usize> {
@@ -110,164 +118,159 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
         &self.walls
     }
 
-    /// Calls `visit(i, j, state_i, image_state_j, grad)` for every fluid particle `i`
-    /// and every image `j'` within the support of `i`; returns the number of visits.
+    /// Adds to row `i`'s sum the terms of `E`'s rate `R` with every image within the
+    /// support of `i` (row `i` only: an image has no rate); returns their number.
     #[inline(always)]
-    fn for_each_image<K: Kernel<T, D>>(
+    fn images<R, K: Kernel<T, D>>(
         &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        mut visit: impl FnMut(usize, &PairState<T, D>, &PairState<T, D>, &[T; D]),
-    ) -> u64 {
-        let (x, u, drho, mass, role) = (
+        context: &RowContext<'_, T, D, K>,
+        i: usize,
+        values: &<E as PairEquation<T, D, R>>::Values,
+        sum: &mut <E as PairEquation<T, D, R>>::Sum,
+    ) -> u64
+    where
+        E: PairEquation<T, D, R>,
+    {
+        let particles = context.particles;
+        let (x, u, drho, mass) = (
             particles.x(),
             particles.u(),
             particles.drho(),
             particles.mass(),
-            particles.role(),
         );
+        let (kernel, h) = (context.kernel, context.h);
         let support = kernel.support_radius(h);
         let support_squared = support * support;
-        let mut pairs = 0u64;
+        let row = context.neighbors.neighbors(i);
+        let mut discard = *sum;
+        let mut terms = 0u64;
+        // One image `(x_image, u_image, drho_image)` of particle `j`, if within support.
+        let mut add = |j: usize, x_image: [T; D], u_image: [T; D], drho_image: T| {
+            let xij = sub(&x[i], &x_image);
+            let rij_squared = norm_squared(&xij);
+            if rij_squared >= support_squared {
+                return;
+            }
+            let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
+            let image = PairEquation::<T, D, R>::initialize(
+                &self.inner,
+                &ParticleState {
+                    x: x_image,
+                    u: u_image,
+                    drho: drho_image,
+                    mass: mass[j],
+                },
+            );
+            let pair = Pair { xij, grad };
+            PairEquation::<T, D, R>::pair(&self.inner, &pair, values, &image, sum, &mut discard);
+            terms += 1;
+        };
         for wall in &self.walls {
-            for i in 0..particles.len() {
-                if role[i] != Role::Fluid {
+            let di = wall.signed_distance(&x[i]);
+            if di < T::zero() || di >= support {
+                continue;
+            }
+            for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
+                if wall.signed_distance(&x[j]) < T::zero() {
                     continue;
                 }
-                let di = wall.signed_distance(&x[i]);
-                if di < T::zero() || di >= support {
-                    continue;
-                }
-                let a = PairState {
-                    u: u[i],
-                    drho: drho[i],
-                    mass: mass[i],
-                };
-                let row = neighbors.neighbors(i);
-                for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
-                    if wall.signed_distance(&x[j]) < T::zero() {
-                        continue;
-                    }
-                    let xij = sub(&x[i], &wall.image_point(&x[j]));
-                    let rij_squared = norm_squared(&xij);
-                    if rij_squared >= support_squared {
-                        continue;
-                    }
-                    let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
-                    let (u_image, drho_image) = wall.image_state(&u[j], drho[j]);
-                    let b = PairState {
-                        u: u_image,
-                        drho: drho_image,
-                        mass: mass[j],
-                    };
-                    visit(i, &a, &b, &grad);
-                    pairs += 1;
-                }
+                let (u_image, drho_image) = wall.image_state(&u[j], drho[j]);
+                add(j, wall.image_point(&x[j]), u_image, drho_image);
             }
         }
         for corner in &self.corners {
-            let near = |x: &[T; D]| {
-                corner.iter().all(|&w| {
-                    let d = self.walls[w].signed_distance(x);
-                    d >= T::zero() && d < support
-                })
-            };
-            let inside = |x: &[T; D]| {
-                corner
+            let near = corner.iter().all(|&w| {
+                let d = self.walls[w].signed_distance(&x[i]);
+                d >= T::zero() && d < support
+            });
+            if !near {
+                continue;
+            }
+            for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
+                let inside = corner
                     .iter()
-                    .all(|&w| self.walls[w].signed_distance(x) >= T::zero())
-            };
-            for i in 0..particles.len() {
-                if role[i] != Role::Fluid || !near(&x[i]) {
+                    .all(|&w| self.walls[w].signed_distance(&x[j]) >= T::zero());
+                if !inside {
                     continue;
                 }
-                let a = PairState {
-                    u: u[i],
-                    drho: drho[i],
-                    mass: mass[i],
-                };
-                let row = neighbors.neighbors(i);
-                for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
-                    if !inside(&x[j]) {
-                        continue;
-                    }
-                    let (mut xj, mut uj, mut dj) = (x[j], u[j], drho[j]);
-                    for &w in corner {
-                        let wall = &self.walls[w];
-                        xj = wall.image_point(&xj);
-                        (uj, dj) = wall.image_state(&uj, dj);
-                    }
-                    let xij = sub(&x[i], &xj);
-                    let rij_squared = norm_squared(&xij);
-                    if rij_squared >= support_squared {
-                        continue;
-                    }
-                    let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
-                    let b = PairState {
-                        u: uj,
-                        drho: dj,
-                        mass: mass[j],
-                    };
-                    visit(i, &a, &b, &grad);
-                    pairs += 1;
+                let (mut xj, mut uj, mut dj) = (x[j], u[j], drho[j]);
+                for &w in corner {
+                    let wall = &self.walls[w];
+                    xj = wall.image_point(&xj);
+                    (uj, dj) = wall.image_state(&uj, dj);
                 }
+                add(j, xj, uj, dj);
             }
         }
-        pairs
-    }
-
-    /// Adds the image terms of the density rate to `out`; returns the image visits.
-    fn add_density_images<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [T],
-    ) -> u64
-    where
-        E: PairwiseEquations<T, D>,
-    {
-        if self.walls.is_empty() {
-            return 0;
-        }
-        let inner = &self.inner;
-        self.for_each_image(kernel, h, particles, neighbors, |i, a, b, grad| {
-            out[i] = out[i] + inner.density_pair(a, b, grad);
-        })
-    }
-
-    /// Adds the image terms of the velocity rate to `out`; returns the image visits.
-    fn add_velocity_images<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [[T; D]],
-    ) -> u64
-    where
-        E: PairwiseEquations<T, D>,
-    {
-        if self.walls.is_empty() {
-            return 0;
-        }
-        let inner = &self.inner;
-        self.for_each_image(kernel, h, particles, neighbors, |i, a, b, grad| {
-            let term = inner.velocity_pair(a, b, grad);
-            for k in 0..D {
-                out[i][k] = out[i][k] + term[k];
-            }
-        })
+        terms
     }
 }
+
+/// Forwards one rate to the inner equations, adding the image terms.
+macro_rules! walls_rate {
+    ($rate:ty, $value:ty) => {
+        impl<E, T, const D: usize> PairEquation<T, D, $rate> for MirrorWalls<E, T, D>
+        where
+            T: Real,
+            E: AcousticEquations<T, D>,
+        {
+            type Values = <E as PairEquation<T, D, $rate>>::Values;
+            type Sum = <E as PairEquation<T, D, $rate>>::Sum;
+            type Rate = $value;
+
+            #[inline(always)]
+            fn initialize(&self, particle: &ParticleState<T, D>) -> Self::Values {
+                PairEquation::<T, D, $rate>::initialize(&self.inner, particle)
+            }
+
+            #[inline(always)]
+            fn empty_sum(&self) -> Self::Sum {
+                PairEquation::<T, D, $rate>::empty_sum(&self.inner)
+            }
+
+            #[inline(always)]
+            fn pair(
+                &self,
+                pair: &Pair<T, D>,
+                a: &Self::Values,
+                b: &Self::Values,
+                sum_i: &mut Self::Sum,
+                sum_j: &mut Self::Sum,
+            ) {
+                PairEquation::<T, D, $rate>::pair(&self.inner, pair, a, b, sum_i, sum_j)
+            }
+
+            #[inline(always)]
+            fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> $value {
+                PairEquation::<T, D, $rate>::finish(&self.inner, particle, sum)
+            }
+
+            #[inline(always)]
+            fn has_images(&self) -> bool {
+                !self.walls.is_empty() || PairEquation::<T, D, $rate>::has_images(&self.inner)
+            }
+
+            fn add_images<K: Kernel<T, D>>(
+                &self,
+                context: &RowContext<'_, T, D, K>,
+                i: usize,
+                values: &Self::Values,
+                sum: &mut Self::Sum,
+            ) -> u64 {
+                PairEquation::<T, D, $rate>::add_images(&self.inner, context, i, values, sum)
+                    + self.images::<$rate, K>(context, i, values, sum)
+            }
+        }
+    };
+}
+
+walls_rate!(Continuity, T);
+walls_rate!(Momentum, [T; D]);
 
 impl<E, T, const D: usize> AcousticEquations<T, D> for MirrorWalls<E, T, D>
 where
     T: Real,
-    E: PairwiseEquations<T, D>,
+    E: AcousticEquations<T, D>,
 {
     #[inline(always)]
     fn pressure(&self, drho: T) -> T {
@@ -278,77 +281,9 @@ where
         self.inner.advects()
     }
 
-    fn density_rate<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [T],
-    ) -> u64 {
-        self.inner
-            .density_rate(kernel, h, particles, neighbors, out)
-            + self.add_density_images(kernel, h, particles, neighbors, out)
-    }
-
-    fn velocity_rate<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [[T; D]],
-    ) -> u64 {
-        self.inner
-            .velocity_rate(kernel, h, particles, neighbors, out)
-            + self.add_velocity_images(kernel, h, particles, neighbors, out)
-    }
-
-    /// The inner equations' pair-list rates (each pair once, stored gradients) plus the
-    /// image terms. Images are placed in open space, so, as for the full-row rates, a
-    /// periodic domain is refused (`supports_periodic` stays `false`).
-    fn density_rate_pairs<K: Kernel<T, D>>(
-        &self,
-        context: &PairContext<'_, T, D, K>,
-        particles: &Particles<T, D>,
-        scratch: &mut Vec<T>,
-        out: &mut [T],
-    ) -> u64 {
-        let (kernel, h, neighbors) = (context.kernel, context.h, context.neighbors);
-        self.inner
-            .density_rate_pairs(context, particles, scratch, out)
-            + self.add_density_images(kernel, h, particles, neighbors, out)
-    }
-
-    /// The velocity rate from the pair list plus the image terms; see
-    /// [`density_rate_pairs`](Self::density_rate_pairs).
-    fn velocity_rate_pairs<K: Kernel<T, D>>(
-        &self,
-        context: &PairContext<'_, T, D, K>,
-        particles: &Particles<T, D>,
-        scratch: &mut Vec<T>,
-        out: &mut [[T; D]],
-    ) -> u64 {
-        let (kernel, h, neighbors) = (context.kernel, context.h, context.neighbors);
-        self.inner
-            .velocity_rate_pairs(context, particles, scratch, out)
-            + self.add_velocity_images(kernel, h, particles, neighbors, out)
-    }
-}
-
-impl<E, T, const D: usize> PairwiseEquations<T, D> for MirrorWalls<E, T, D>
-where
-    T: Real,
-    E: PairwiseEquations<T, D>,
-{
-    #[inline(always)]
-    fn density_pair(&self, a: &PairState<T, D>, b: &PairState<T, D>, grad: &[T; D]) -> T {
-        self.inner.density_pair(a, b, grad)
-    }
-
-    #[inline(always)]
-    fn velocity_pair(&self, a: &PairState<T, D>, b: &PairState<T, D>, grad: &[T; D]) -> [T; D] {
-        self.inner.velocity_pair(a, b, grad)
+    /// Images are placed in open space: a periodic box is refused when there are walls.
+    fn supports_periodic(&self) -> bool {
+        self.walls.is_empty() && self.inner.supports_periodic()
     }
 }
 
@@ -357,8 +292,10 @@ mod tests {
     use super::*;
     use crate::boundary::WallKind;
     use crate::equations::{LinearAcoustics, Linearisation};
+    use crate::engine::evaluate_rates;
     use crate::kernel::CubicSpline;
-    use crate::neighbor::{AllPairs, CellList, NeighborSearch};
+    use crate::neighbor::{AllPairs, CellList, NeighborList, NeighborSearch};
+    use crate::particles::{Particles, Role};
     use crate::simulation::SimulationBuilder;
     use crate::source::NoSource;
     use crate::stability::lattice_symbol;
@@ -452,12 +389,8 @@ mod tests {
             AllPairs.find(p.x(), 2.0 * h, &mut list);
             let mut glist = NeighborList::new();
             AllPairs.find(ghosts.x(), 2.0 * h, &mut glist);
-            let (mut drate, mut gd) = (vec![0.0; n], vec![0.0; ghosts.len()]);
-            mirrored.density_rate(&CubicSpline, h, &p, &list, &mut drate);
-            linear.density_rate(&CubicSpline, h, &ghosts, &glist, &mut gd);
-            let (mut urate, mut gu) = (vec![[0.0; D]; n], vec![[0.0; D]; ghosts.len()]);
-            mirrored.velocity_rate(&CubicSpline, h, &p, &list, &mut urate);
-            linear.velocity_rate(&CubicSpline, h, &ghosts, &glist, &mut gu);
+            let (drate, urate, _) = evaluate_rates(&mirrored, &CubicSpline, h, &p, &list);
+            let (gd, gu, _) = evaluate_rates(&linear, &CubicSpline, h, &ghosts, &glist);
             let dscale = gd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let uscale = gu.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
             for i in 0..n {

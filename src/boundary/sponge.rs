@@ -1,10 +1,9 @@
 //! Absorbing sponge layers: damping of `drho` and `u` rising smoothly into a layer.
 
-use crate::equations::{AcousticEquations, PairState, PairwiseEquations};
+use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState, RowContext};
+use crate::equations::AcousticEquations;
 use crate::error::{finite, positive, Result};
 use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
-use crate::particles::{Particles, Role};
 use crate::scalar::{dot, norm_squared, sub, Real};
 
 /// A slab that starts at the plane through `point` (m) with unit `normal` pointing into
@@ -125,21 +124,21 @@ impl<T: Real, const D: usize> SpongeLayer<T, D> {
 
 /// Equations `E` with sponge layers: `d(drho)/dt -= sigma(x) drho` and
 /// `du/dt -= sigma(x) u` on fluid particles, `sigma` the sum over the [`SpongeLayer`]s.
+/// The pair terms are those of `E`; the damping is added in the rows' finish.
 ///
 /// With no layers the rates are exactly those of `E`.
 ///
 /// ```
 /// use sph_acoustics::*;
 ///
-/// let layer = SpongeLayer::<f64, 1>::new([0.0], [1.0], 1.0, 100.0).unwrap();
-/// let eq = Sponge::new(LinearAcoustics::new(1.0, 340.0).unwrap(), vec![layer]);
-/// let mut particles = Particles::<f64, 1>::at_rest(vec![[2.0]], 0.1, vec![Role::Fluid]).unwrap();
+/// let layer = SpongeLayer::<f64, 1>::new([0.0], [1.0], 1.0, 100.0)?;
+/// let eq = Sponge::new(LinearAcoustics::new(1.0, 340.0)?, vec![layer]);
+/// let mut particles = Particles::<f64, 1>::at_rest(vec![[2.0]], 0.1, vec![Role::Fluid])?;
 /// particles.fields_mut().drho[0] = 1e-3;
-/// let mut neighbors = NeighborList::new();
-/// AllPairs.find(particles.x(), 0.26, &mut neighbors);
-/// let mut rate = vec![0.0];
-/// eq.density_rate(&CubicSpline, 0.13, &particles, &neighbors, &mut rate);
-/// assert!((rate[0] + 100.0 * 1e-3).abs() < 1e-15);
+/// let state = ParticleState { x: [2.0], u: [0.0], drho: 1e-3, mass: 0.1 };
+/// let rate = PairEquation::<f64, 1, Continuity>::finish(&eq, &state, 0.0);
+/// assert!((rate + 100.0 * 1e-3).abs() < 1e-15);
+/// # Ok::<(), sph_acoustics::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sponge<E, T, const D: usize> {
@@ -172,6 +171,94 @@ impl<E, T: Real, const D: usize> Sponge<E, T, D> {
     }
 }
 
+/// Forwards one rate's initialize, pair and image terms to the inner equations; only
+/// `finish` differs.
+macro_rules! forward_to_inner {
+    ($rate:ty) => {
+        type Values = <E as PairEquation<T, D, $rate>>::Values;
+        type Sum = <E as PairEquation<T, D, $rate>>::Sum;
+
+        #[inline(always)]
+        fn initialize(&self, particle: &ParticleState<T, D>) -> Self::Values {
+            PairEquation::<T, D, $rate>::initialize(&self.inner, particle)
+        }
+
+        #[inline(always)]
+        fn empty_sum(&self) -> Self::Sum {
+            PairEquation::<T, D, $rate>::empty_sum(&self.inner)
+        }
+
+        #[inline(always)]
+        fn pair(
+            &self,
+            pair: &Pair<T, D>,
+            a: &Self::Values,
+            b: &Self::Values,
+            sum_i: &mut Self::Sum,
+            sum_j: &mut Self::Sum,
+        ) {
+            PairEquation::<T, D, $rate>::pair(&self.inner, pair, a, b, sum_i, sum_j)
+        }
+
+        #[inline(always)]
+        fn has_images(&self) -> bool {
+            PairEquation::<T, D, $rate>::has_images(&self.inner)
+        }
+
+        #[inline(always)]
+        fn add_images<K: Kernel<T, D>>(
+            &self,
+            context: &RowContext<'_, T, D, K>,
+            i: usize,
+            values: &Self::Values,
+            sum: &mut Self::Sum,
+        ) -> u64 {
+            PairEquation::<T, D, $rate>::add_images(&self.inner, context, i, values, sum)
+        }
+    };
+}
+
+
+impl<E, T, const D: usize> PairEquation<T, D, Continuity> for Sponge<E, T, D>
+where
+    T: Real,
+    E: AcousticEquations<T, D>,
+{
+    type Rate = T;
+    forward_to_inner!(Continuity);
+
+    #[inline(always)]
+    fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> T {
+        let rate = PairEquation::<T, D, Continuity>::finish(&self.inner, particle, sum);
+        if self.layers.is_empty() {
+            return rate;
+        }
+        rate - self.sigma(&particle.x) * particle.drho
+    }
+}
+
+impl<E, T, const D: usize> PairEquation<T, D, Momentum> for Sponge<E, T, D>
+where
+    T: Real,
+    E: AcousticEquations<T, D>,
+{
+    type Rate = [T; D];
+    forward_to_inner!(Momentum);
+
+    #[inline(always)]
+    fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> [T; D] {
+        let mut rate = PairEquation::<T, D, Momentum>::finish(&self.inner, particle, sum);
+        if self.layers.is_empty() {
+            return rate;
+        }
+        let sigma = self.sigma(&particle.x);
+        for (rate, u) in rate.iter_mut().zip(&particle.u) {
+            *rate = *rate - sigma * *u;
+        }
+        rate
+    }
+}
+
 impl<E, T, const D: usize> AcousticEquations<T, D> for Sponge<E, T, D>
 where
     T: Real,
@@ -186,68 +273,7 @@ where
         self.inner.advects()
     }
 
-    fn density_rate<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [T],
-    ) -> u64 {
-        let pairs = self
-            .inner
-            .density_rate(kernel, h, particles, neighbors, out);
-        if self.layers.is_empty() {
-            return pairs;
-        }
-        let (x, drho, role) = (particles.x(), particles.drho(), particles.role());
-        for i in 0..particles.len() {
-            if role[i] == Role::Fluid {
-                out[i] = out[i] - self.sigma(&x[i]) * drho[i];
-            }
-        }
-        pairs
-    }
-
-    fn velocity_rate<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [[T; D]],
-    ) -> u64 {
-        let pairs = self
-            .inner
-            .velocity_rate(kernel, h, particles, neighbors, out);
-        if self.layers.is_empty() {
-            return pairs;
-        }
-        let (x, u, role) = (particles.x(), particles.u(), particles.role());
-        for i in 0..particles.len() {
-            if role[i] == Role::Fluid {
-                let sigma = self.sigma(&x[i]);
-                for k in 0..D {
-                    out[i][k] = out[i][k] - sigma * u[i][k];
-                }
-            }
-        }
-        pairs
-    }
-}
-
-impl<E, T, const D: usize> PairwiseEquations<T, D> for Sponge<E, T, D>
-where
-    T: Real,
-    E: PairwiseEquations<T, D>,
-{
-    #[inline(always)]
-    fn density_pair(&self, a: &PairState<T, D>, b: &PairState<T, D>, grad: &[T; D]) -> T {
-        self.inner.density_pair(a, b, grad)
-    }
-
-    #[inline(always)]
-    fn velocity_pair(&self, a: &PairState<T, D>, b: &PairState<T, D>, grad: &[T; D]) -> [T; D] {
-        self.inner.velocity_pair(a, b, grad)
+    fn supports_periodic(&self) -> bool {
+        self.inner.supports_periodic()
     }
 }

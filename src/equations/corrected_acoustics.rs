@@ -1,11 +1,10 @@
 //! Linear acoustics with the kernel gradient correction (first-order consistent SPH).
 
+use super::linear_acoustics::dot_nonzero;
 use super::{AcousticEquations, LinearAcoustics, Linearisation};
+use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState};
 use crate::error::Result;
-use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
-use crate::particles::{Particles, Role};
-use crate::scalar::{dot, sub, Real};
+use crate::scalar::{sub, Real};
 
 /// Linearised acoustics with the kernel gradient correction (Bonet & Lok 1999; the
 /// gradient part of CSPM, Chen et al. 1999): every kernel gradient of row `i` is
@@ -20,11 +19,14 @@ use crate::scalar::{dot, sub, Real};
 ///    \frac{d\mathbf u_i}{dt} = -\frac{1}{\rho_i} \sum_j V_j\, (p_j - p_i)\, \tilde\nabla_i W_{ij}, $$
 ///
 /// which are exact for linear fields on any particle arrangement (first-order
-/// consistency). On a uniform lattice this removes the lattice wave-speed error of
+/// consistency). The engine runs it in one pair loop per rate: each row sums its
+/// uncorrected terms and `M_i` together (the corrected terms are linear in
+/// $\nabla_i W_{ij}$, so $M_i^{-1}$ applies to the row's sum), and the finish inverts
+/// `M_i`. On a uniform lattice this removes the lattice wave-speed error of
 /// standard SPH at non-integer `h/dx` and makes the error of smooth waves fall like
 /// `dx^2`; near truncated supports (free ends, the edge of a source region) it restores
-/// the gradient that standard SPH underestimates. The price: `M_i` is built for every
-/// row at every evaluation (about twice the work of [`LinearAcoustics`](super::LinearAcoustics)),
+/// the gradient that standard SPH underestimates. The price: `M_i` is summed for every
+/// row at every evaluation (a `D x D` sum beside the rate's own),
 /// and momentum is no longer conserved exactly (the difference form is not
 /// antisymmetric in each pair). A row whose `M_i` is singular (fewer neighbours than
 /// dimensions) falls back to the uncorrected gradient.
@@ -52,33 +54,6 @@ impl<T: Real> CorrectedAcoustics<T> {
     #[inline(always)]
     fn density(&self, drho: T) -> T {
         self.base.density(drho)
-    }
-
-    /// `M_i^{-1}` for row `i` (identity where `M_i` is singular).
-    #[inline(always)]
-    fn inverse_correction<K: Kernel<T, D>, const D: usize>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        row: &[u32],
-        i: usize,
-    ) -> [[T; D]; D] {
-        let (x, drho, mass) = (particles.x(), particles.drho(), particles.mass());
-        let mut m = [[T::zero(); D]; D];
-        for &j in row {
-            let j = j as usize;
-            let xij = sub(&x[i], &x[j]);
-            let rij = dot(&xij, &xij).sqrt();
-            let grad = kernel.gradient(xij, rij, h);
-            let volume = mass[j] / self.density(drho[j]);
-            for a in 0..D {
-                for b in 0..D {
-                    m[a][b] = m[a][b] - volume * xij[a] * grad[b];
-                }
-            }
-        }
-        invert(m).unwrap_or_else(identity)
     }
 }
 
@@ -147,6 +122,126 @@ fn apply<T: Real, const D: usize>(m: &[[T; D]; D], v: [T; D]) -> [T; D] {
     out
 }
 
+/// `M_i` and another sum of the same row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CorrectedSum<T, const D: usize, S> {
+    /// $M_i = -\sum_j V_j\, \mathbf x_{ij} \otimes \nabla_i W_{ij}$.
+    pub m: [[T; D]; D],
+    /// The rate's uncorrected sum.
+    pub sum: S,
+}
+
+/// Adds $-V\, \mathbf x_{ij} \otimes \nabla_i W_{ij}$ to `m` (the same for both rows of
+/// a pair, each with its partner's volume).
+#[inline(always)]
+fn add_correction<T: Real, const D: usize>(m: &mut [[T; D]; D], volume: T, pair: &Pair<T, D>) {
+    for (row, &xij) in m.iter_mut().zip(&pair.xij) {
+        let vx = volume * xij;
+        for (m, &grad) in row.iter_mut().zip(&pair.grad) {
+            *m = *m - vx * grad;
+        }
+    }
+}
+
+/// The continuity equation: row `i` sums $T_i = \sum_j V_j\, \mathbf u_{ij} \otimes
+/// \nabla_i W_{ij}$ (the same term, with $V_i$, for row `j`), and the rate is
+/// $\rho_i \sum_{ab} (M_i^{-1})_{ab} (T_i)_{ab}$.
+impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for CorrectedAcoustics<T> {
+    /// Velocity (m/s) and volume `m / rho` (m^D).
+    type Values = ([T; D], T);
+    type Sum = CorrectedSum<T, D, [[T; D]; D]>;
+    type Rate = T;
+
+    #[inline(always)]
+    fn initialize(&self, particle: &ParticleState<T, D>) -> ([T; D], T) {
+        (particle.u, particle.mass / self.density(particle.drho))
+    }
+
+    #[inline(always)]
+    fn empty_sum(&self) -> Self::Sum {
+        CorrectedSum {
+            m: [[T::zero(); D]; D],
+            sum: [[T::zero(); D]; D],
+        }
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        pair: &Pair<T, D>,
+        a: &([T; D], T),
+        b: &([T; D], T),
+        sum_i: &mut Self::Sum,
+        sum_j: &mut Self::Sum,
+    ) {
+        add_correction(&mut sum_i.m, b.1, pair);
+        add_correction(&mut sum_j.m, a.1, pair);
+        let uij = sub(&a.0, &b.0);
+        for ((row_i, row_j), &u) in sum_i.sum.iter_mut().zip(sum_j.sum.iter_mut()).zip(&uij) {
+            let (ui, uj) = (b.1 * u, a.1 * u);
+            for ((ti, tj), &grad) in row_i.iter_mut().zip(row_j.iter_mut()).zip(&pair.grad) {
+                *ti = *ti + ui * grad;
+                *tj = *tj + uj * grad;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> T {
+        let m_inv = invert(sum.m).unwrap_or_else(identity);
+        let mut trace = T::zero();
+        for (m_row, t_row) in m_inv.iter().zip(&sum.sum) {
+            trace = trace + dot_nonzero(m_row, t_row);
+        }
+        self.density(particle.drho) * trace
+    }
+}
+
+/// The momentum equation: row `i` sums $\sum_j V_j (p_j - p_i) \nabla_i W_{ij}$ (row `j`
+/// the same term with $V_i$), and the rate is $-M_i^{-1}$ times it over $\rho_i$.
+impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for CorrectedAcoustics<T> {
+    /// Pressure (Pa) and volume `m / rho` (m^D).
+    type Values = (T, T);
+    type Sum = CorrectedSum<T, D, [T; D]>;
+    type Rate = [T; D];
+
+    #[inline(always)]
+    fn initialize(&self, particle: &ParticleState<T, D>) -> (T, T) {
+        (
+            AcousticEquations::<T, D>::pressure(self, particle.drho),
+            particle.mass / self.density(particle.drho),
+        )
+    }
+
+    #[inline(always)]
+    fn empty_sum(&self) -> Self::Sum {
+        CorrectedSum {
+            m: [[T::zero(); D]; D],
+            sum: [T::zero(); D],
+        }
+    }
+
+    #[inline(always)]
+    fn pair(&self, pair: &Pair<T, D>, a: &(T, T), b: &(T, T), sum_i: &mut Self::Sum, sum_j: &mut Self::Sum) {
+        add_correction(&mut sum_i.m, b.1, pair);
+        add_correction(&mut sum_j.m, a.1, pair);
+        let dp = b.0 - a.0;
+        let (fi, fj) = (b.1 * dp, a.1 * dp);
+        for k in 0..D {
+            sum_i.sum[k] = sum_i.sum[k] + fi * pair.grad[k];
+            sum_j.sum[k] = sum_j.sum[k] + fj * pair.grad[k];
+        }
+    }
+
+    #[inline(always)]
+    fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> [T; D] {
+        let m_inv = invert(sum.m).unwrap_or_else(identity);
+        let corrected = apply(&m_inv, sum.sum);
+        let inv_rho = T::one() / self.density(particle.drho);
+        corrected.map(|v| -v * inv_rho)
+    }
+}
+
 impl<T: Real, const D: usize> AcousticEquations<T, D> for CorrectedAcoustics<T> {
     #[inline(always)]
     fn pressure(&self, drho: T) -> T {
@@ -155,89 +250,6 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for CorrectedAcoustics<T> 
 
     fn advects(&self) -> bool {
         AcousticEquations::<T, D>::advects(&self.base)
-    }
-
-    fn density_rate<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [T],
-    ) -> u64 {
-        let (x, u, drho, mass, role) = (
-            particles.x(),
-            particles.u(),
-            particles.drho(),
-            particles.mass(),
-            particles.role(),
-        );
-        let mut pairs = 0u64;
-        for (i, out_i) in out.iter_mut().enumerate() {
-            *out_i = T::zero();
-            if role[i] != Role::Fluid {
-                continue;
-            }
-            let row = neighbors.neighbors(i);
-            pairs += 2 * row.len() as u64;
-            let m_inv = self.inverse_correction(kernel, h, particles, row, i);
-            let mut sum = T::zero();
-            for &j in row {
-                let j = j as usize;
-                let xij = sub(&x[i], &x[j]);
-                let rij = dot(&xij, &xij).sqrt();
-                let grad = apply(&m_inv, kernel.gradient(xij, rij, h));
-                let uij = sub(&u[i], &u[j]);
-                sum = sum + mass[j] / self.density(drho[j]) * dot(&uij, &grad);
-            }
-            *out_i = self.density(drho[i]) * sum;
-        }
-        pairs
-    }
-
-    fn velocity_rate<K: Kernel<T, D>>(
-        &self,
-        kernel: &K,
-        h: T,
-        particles: &Particles<T, D>,
-        neighbors: &NeighborList,
-        out: &mut [[T; D]],
-    ) -> u64 {
-        let (x, drho, mass, role) = (
-            particles.x(),
-            particles.drho(),
-            particles.mass(),
-            particles.role(),
-        );
-        let mut pairs = 0u64;
-        for (i, out_i) in out.iter_mut().enumerate() {
-            *out_i = [T::zero(); D];
-            if role[i] != Role::Fluid {
-                continue;
-            }
-            let row = neighbors.neighbors(i);
-            pairs += 2 * row.len() as u64;
-            let m_inv = self.inverse_correction(kernel, h, particles, row, i);
-            let pi = AcousticEquations::<T, D>::pressure(self, drho[i]);
-            let mut sum = [T::zero(); D];
-            for &j in row {
-                let j = j as usize;
-                let xij = sub(&x[i], &x[j]);
-                let rij = dot(&xij, &xij).sqrt();
-                let grad = kernel.gradient(xij, rij, h);
-                let pj = AcousticEquations::<T, D>::pressure(self, drho[j]);
-                let factor = mass[j] / self.density(drho[j]) * (pj - pi);
-                for k in 0..D {
-                    sum[k] = sum[k] + factor * grad[k];
-                }
-            }
-            let corrected = apply(&m_inv, sum);
-            let inv_rho = T::one() / self.density(drho[i]);
-            for k in 0..D {
-                out_i[k] = -corrected[k] * inv_rho;
-            }
-        }
-        pairs
     }
 }
 

@@ -1,0 +1,353 @@
+//! The engine that evaluates every equation's rates: initialize, pair loop, finish.
+
+use super::gradients::with_gradients;
+use super::pair_equation::{Continuity, Momentum, PairEquation, ParticleState, RowContext};
+use super::scatter::{pair_loop, use_parallel};
+use crate::equations::AcousticEquations;
+use crate::kernel::Kernel;
+use crate::neighbor::{NeighborList, PairList};
+use crate::particles::{Particles, Role};
+use crate::scalar::Real;
+
+/// What a rate evaluation reads besides the particles: the kernel and `h` (m), the full
+/// neighbour list and the half [`PairList`] with its gradients, both for the current
+/// positions.
+#[derive(Debug)]
+pub struct PairContext<'a, T, const D: usize, K> {
+    /// The kernel.
+    pub kernel: &'a K,
+    /// Smoothing length (m).
+    pub h: T,
+    /// The full neighbour list (a Verlet list: a superset of the pairs in support).
+    pub neighbors: &'a NeighborList,
+    /// Every pair once, with $\nabla_i W_{ij}$ at the current positions (stored, or
+    /// evaluated in the loop: [`GradientStorage`](crate::GradientStorage)).
+    pub pairs: &'a PairList<T, D>,
+}
+
+/// Rates below this magnitude are returned as zero by the engine:
+/// `T::min_positive_value() / T::epsilon()`, about `1.0e-292` for `f64` and `9.9e-32` for
+/// `f32`.
+///
+/// Ahead of the wave the SPH precursor decays through the subnormal range, and every
+/// arithmetic operation on a subnormal costs a microcode assist (about a hundred times a
+/// normal one on current x86 cores): in the paper's base case that doubled the cost of
+/// the rate loops. Flushing rates this small keeps every field either zero or normal
+/// (`dt` times a flushed rate is still far above the subnormal range). The change to the
+/// answer is below `1e-292` in absolute terms, nearly 300 orders of magnitude below
+/// round-off on any acoustic field.
+#[inline(always)]
+pub fn flush_threshold<T: Real>() -> T {
+    T::min_positive_value() / T::epsilon()
+}
+
+/// Particles per task of the engine's per-particle passes in parallel.
+#[cfg(feature = "parallel")]
+const CHUNK: usize = 4096;
+
+/// Evaluates the rates of any [`AcousticEquations`] over a [`PairList`], and owns the
+/// per-particle buffers that takes (allocated at the first evaluation, reused after):
+/// the one loop every equation of the crate, and every user equation, runs on.
+///
+/// Each rate is three passes (see [`PairEquation`]): the values of every particle, the
+/// pair loop over the half list, and the finish of every fluid row. The pair loop is a
+/// single walk over the list's rows, with the pair's gradient taken from the list's
+/// stored factor or evaluated from the positions (a block of 256 pairs at a time, in a
+/// loop that vectorises), row `i`'s sum held in registers and row `j`'s read and written
+/// in place; it runs in a copy compiled for AVX-512F or AVX2 where the CPU has it and
+/// gradients are evaluated, and in fixed blocks of rows on all cores with the `parallel`
+/// feature, bitwise independent of the thread count. Every equation is monomorphised
+/// into that loop, so its pair terms are inlined where the gradient is formed.
+///
+/// ```
+/// use sph_acoustics::*;
+///
+/// // Two particles, one with a small overpressure: equal and opposite forces.
+/// let mut particles = Particles::<f64, 1>::at_rest(vec![[0.0], [0.1]], 0.1, vec![Role::Fluid; 2])?;
+/// particles.fields_mut().drho[0] = 1e-4;
+/// let (kernel, h) = (CubicSpline, 0.13);
+/// let mut neighbors = NeighborList::new();
+/// AllPairs.find(particles.x(), 2.0 * h, &mut neighbors);
+/// let mut pairs = PairList::new();
+/// pairs.build(&neighbors, particles.role());
+/// pairs.update_gradients(&kernel, h, &Open, particles.x());
+/// let context = PairContext { kernel: &kernel, h, neighbors: &neighbors, pairs: &pairs };
+///
+/// let equations = LinearAcoustics::new(1.0, 340.0)?;
+/// let mut engine = PairEngine::new();
+/// let mut du_dt = vec![[0.0]; 2];
+/// assert_eq!(engine.velocity_rate(&equations, &context, &particles, &mut du_dt), 2);
+/// assert!(du_dt[0][0] < 0.0 && du_dt[1][0] > 0.0);
+/// assert!((du_dt[0][0] + du_dt[1][0]).abs() < 1e-12);
+/// # Ok::<(), sph_acoustics::Error>(())
+/// ```
+pub struct PairEngine<T: Real, const D: usize, E: AcousticEquations<T, D>> {
+    density_values: Vec<<E as PairEquation<T, D, Continuity>>::Values>,
+    density_sums: Vec<<E as PairEquation<T, D, Continuity>>::Sum>,
+    velocity_values: Vec<<E as PairEquation<T, D, Momentum>>::Values>,
+    velocity_sums: Vec<<E as PairEquation<T, D, Momentum>>::Sum>,
+}
+
+impl<T: Real, const D: usize, E: AcousticEquations<T, D>> Default for PairEngine<T, D, E> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const D: usize, E: AcousticEquations<T, D>> Clone for PairEngine<T, D, E> {
+    /// A new engine: the buffers are scratch, refilled at every evaluation.
+    fn clone(&self) -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const D: usize, E: AcousticEquations<T, D>> core::fmt::Debug
+    for PairEngine<T, D, E>
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("PairEngine")
+            .field("particles", &self.density_values.len().max(self.velocity_values.len()))
+            .finish()
+    }
+}
+
+impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
+    /// An engine with empty buffers.
+    pub fn new() -> Self {
+        Self {
+            density_values: Vec::new(),
+            density_sums: Vec::new(),
+            velocity_values: Vec::new(),
+            velocity_sums: Vec::new(),
+        }
+    }
+
+    /// Writes `d(drho)/dt` (kg m^-D s^-1) of every particle into `out[..n]` (driven rows
+    /// zero) and returns the pair interactions evaluated: the fluid rows' entries of the
+    /// list plus the equation's image terms.
+    ///
+    /// # Panics
+    /// If the pair list was not built for these particles or `out` is shorter than them.
+    pub fn density_rate<K: Kernel<T, D>>(
+        &mut self,
+        equations: &E,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        out: &mut [T],
+    ) -> u64 {
+        let tiny = flush_threshold::<T>();
+        evaluate::<T, D, Continuity, E, K>(
+            equations,
+            context,
+            particles,
+            &mut self.density_values,
+            &mut self.density_sums,
+            out,
+            T::zero(),
+            |rate| if rate.abs() >= tiny { rate } else { T::zero() },
+        )
+    }
+
+    /// Writes `du/dt` (m/s^2) of every particle into `out[..n]`; see
+    /// [`density_rate`](Self::density_rate).
+    ///
+    /// # Panics
+    /// As [`density_rate`](Self::density_rate).
+    pub fn velocity_rate<K: Kernel<T, D>>(
+        &mut self,
+        equations: &E,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+        out: &mut [[T; D]],
+    ) -> u64 {
+        let tiny = flush_threshold::<T>();
+        evaluate::<T, D, Momentum, E, K>(
+            equations,
+            context,
+            particles,
+            &mut self.velocity_values,
+            &mut self.velocity_sums,
+            out,
+            [T::zero(); D],
+            |mut rate| {
+                for v in rate.iter_mut() {
+                    if v.abs() < tiny {
+                        *v = T::zero();
+                    }
+                }
+                rate
+            },
+        )
+    }
+}
+
+/// Rows per block of the parallel pair loop (unused without the `parallel` feature).
+#[inline]
+fn block_rows<T: Real, const D: usize>(pairs: &PairList<T, D>) -> usize {
+    #[cfg(feature = "parallel")]
+    {
+        pairs.block_rows()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let _ = pairs;
+        0
+    }
+}
+
+/// One rate of `equation`: initialize, pair loop, finish (see [`PairEquation`]).
+#[allow(clippy::too_many_arguments)]
+fn evaluate<T, const D: usize, R, P, K>(
+    equation: &P,
+    context: &PairContext<'_, T, D, K>,
+    particles: &Particles<T, D>,
+    values: &mut Vec<P::Values>,
+    sums: &mut Vec<P::Sum>,
+    out: &mut [P::Rate],
+    zero: P::Rate,
+    flush: impl Fn(P::Rate) -> P::Rate + Sync,
+) -> u64
+where
+    T: Real,
+    P: PairEquation<T, D, R>,
+    K: Kernel<T, D>,
+{
+    let n = particles.len();
+    let pairs = context.pairs;
+    assert_eq!(pairs.len(), n, "pair list and particles disagree");
+    assert!(out.len() >= n, "rate buffer shorter than the particles");
+    let out = &mut out[..n];
+    let (x, u, drho, mass, role) = (
+        &particles.x()[..n],
+        &particles.u()[..n],
+        &particles.drho()[..n],
+        &particles.mass()[..n],
+        &particles.role()[..n],
+    );
+    let state = |k: usize| ParticleState {
+        x: x[k],
+        u: u[k],
+        drho: drho[k],
+        mass: mass[k],
+    };
+    let in_parallel = use_parallel(pairs.pair_count());
+
+    // 1. The values every pair reads.
+    values.clear();
+    #[cfg(feature = "parallel")]
+    if in_parallel {
+        use rayon::prelude::*;
+        (0..n)
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|k| equation.initialize(&state(k)))
+            .collect_into_vec(values);
+    }
+    if !in_parallel {
+        values.extend((0..n).map(|k| equation.initialize(&state(k))));
+    }
+    let values = &values[..];
+
+    // 2. The pair loop.
+    if sums.len() != n {
+        sums.clear();
+        sums.resize(n, equation.empty_sum());
+    }
+    // SAFETY: `PairList::build` keeps every index below `pairs.len() == n`, the length of
+    // `x`, `values` and `sums`, and its parallel blocks' reach below `block_rows`.
+    with_gradients!(pairs, context.kernel, context.h, x, g => unsafe {
+        pair_loop::<T, D, R, P, _>(
+            equation,
+            g,
+            pairs.offsets(),
+            pairs.indices(),
+            block_rows(pairs),
+            values,
+            sums,
+        )
+    });
+    let sums = &sums[..];
+
+    // 3. The finish of every fluid row, image terms first.
+    let images = RowContext {
+        kernel: context.kernel,
+        h: context.h,
+        particles,
+        neighbors: context.neighbors,
+    };
+    let finish = |k0: usize, out: &mut [P::Rate]| -> u64 {
+        let mut count = 0;
+        for (k, out_k) in (k0..).zip(out.iter_mut()) {
+            *out_k = if role[k] == Role::Fluid {
+                let mut sum = sums[k];
+                if equation.has_images() {
+                    count += equation.add_images(&images, k, &values[k], &mut sum);
+                }
+                flush(equation.finish(&state(k), sum))
+            } else {
+                zero
+            };
+        }
+        count
+    };
+    #[cfg(feature = "parallel")]
+    let image_terms = if in_parallel {
+        use rayon::prelude::*;
+        out.par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| finish(c * CHUNK, chunk))
+            .sum()
+    } else {
+        finish(0, out)
+    };
+    #[cfg(not(feature = "parallel"))]
+    let image_terms = finish(0, out);
+    pairs.fluid_entries() + image_terms
+}
+
+/// Both rates of `equations` for `particles` in open space, from the full neighbour list
+/// `neighbors` (every pair within the support of `kernel` at `h`, m, or a superset):
+/// `(d(drho)/dt, du/dt, interactions)`. A convenience for tests and analysis that
+/// builds a [`PairList`] and a [`PairEngine`] on every call; a simulation keeps both.
+///
+/// ```
+/// use sph_acoustics::*;
+///
+/// let mut particles = Particles::<f64, 1>::at_rest(vec![[0.0], [0.1]], 0.1, vec![Role::Fluid; 2])?;
+/// particles.fields_mut().drho[0] = 1e-4;
+/// let mut neighbors = NeighborList::new();
+/// AllPairs.find(particles.x(), 0.26, &mut neighbors);
+/// let eq = LinearAcoustics::new(1.0, 340.0)?;
+/// let (drho_rate, du_dt, interactions) = evaluate_rates(&eq, &CubicSpline, 0.13, &particles, &neighbors);
+/// assert_eq!(drho_rate, vec![0.0, 0.0]); // at rest: no density change yet
+/// assert!(du_dt[0][0] < 0.0 && interactions == 4);
+/// # Ok::<(), sph_acoustics::Error>(())
+/// ```
+pub fn evaluate_rates<T, const D: usize, E, K>(
+    equations: &E,
+    kernel: &K,
+    h: T,
+    particles: &Particles<T, D>,
+    neighbors: &NeighborList,
+) -> (Vec<T>, Vec<[T; D]>, u64)
+where
+    T: Real,
+    E: AcousticEquations<T, D>,
+    K: Kernel<T, D>,
+{
+    let mut pairs = PairList::new();
+    pairs.build(neighbors, particles.role());
+    pairs.update_gradients(kernel, h, &crate::neighbor::Open, particles.x());
+    let context = PairContext {
+        kernel,
+        h,
+        neighbors,
+        pairs: &pairs,
+    };
+    let n = particles.len();
+    let mut engine = PairEngine::new();
+    let (mut density, mut velocity) = (vec![T::zero(); n], vec![[T::zero(); D]; n]);
+    let interactions = engine.density_rate(equations, &context, particles, &mut density)
+        + engine.velocity_rate(equations, &context, particles, &mut velocity);
+    (density, velocity, interactions)
+}
