@@ -241,14 +241,21 @@ where
     N: NeighborSearch<f64, D>,
 {
     let dx = 0.01;
-    let side = lattice::<D>(n, dx).x().iter().fold(0.0_f64, |m, x| m.max(x[0])) + dx;
+    let side = lattice::<D>(n, dx)
+        .x()
+        .iter()
+        .fold(0.0_f64, |m, x| m.max(x[0]))
+        + dx;
     let linear = LinearAcoustics::new(1.0, 340.0).expect("valid equations");
     // Planes at `low` and `high` along every axis, with their normals into the lattice.
     let faces = |low: f64, high: f64| -> Vec<([f64; D], [f64; D])> {
         (0..D)
             .flat_map(|k| {
                 let unit: [f64; D] = core::array::from_fn(|c| if c == k { 1.0 } else { 0.0 });
-                [(unit.map(|c| c * low), unit), (unit.map(|c| c * high), unit.map(|c| -c))]
+                [
+                    (unit.map(|c| c * low), unit),
+                    (unit.map(|c| c * high), unit.map(|c| -c)),
+                ]
             })
             .collect()
     };
@@ -813,14 +820,21 @@ fn main() -> ExitCode {
         .map(|r| r.interactions_per_s)
         .fold(0.0, f64::max);
     // The last case run (the largest N of the last dimension and equations).
-    let last = rows.iter().rev().find(|r| r.search == "cell").or(rows.last());
+    let last = rows
+        .iter()
+        .rev()
+        .find(|r| r.search == "cell")
+        .or(rows.last());
     let last_case = |value: fn(&Row) -> String| last.map_or_else(|| "NaN".to_string(), value);
     println!(
         "{}",
         common::summary_line(&[
             ("threads", threads.to_string()),
             ("equations", last_case(|r| r.equations.name().to_string())),
-            ("ns_per_pair", last_case(|r| format!("{:.3}", r.ns_per_pair))),
+            (
+                "ns_per_pair",
+                last_case(|r| format!("{:.3}", r.ns_per_pair))
+            ),
             ("build_s", last_case(|r| format!("{:.4}", r.build_s))),
             ("step_s", last_case(|r| format!("{:.3e}", r.step_s))),
             ("huge_pages", args.huge_pages.to_string()),

@@ -114,6 +114,19 @@ pub enum Error {
         clearance: f64,
     },
 
+    /// The equations move particles with their velocity
+    /// ([`advects`](crate::AcousticEquations::advects)), but a step of the integrator
+    /// neither drifted them ([`drift`](crate::AcousticSystem::drift)) nor reported new
+    /// positions ([`positions_changed`](crate::AcousticSystem::positions_changed)).
+    #[error(
+        "step {step}: the integrator did not move the particles, but the equations advect \
+         them (call AcousticSystem::drift, or positions_changed after moving them)"
+    )]
+    IntegratorIgnoresAdvection {
+        /// The step that did not move the particles.
+        step: u64,
+    },
+
     /// Output (a snapshot file, a folder) could not be written.
     #[error("cannot write {path}: {reason}")]
     Output {
@@ -133,8 +146,9 @@ impl Error {
     }
 }
 
-/// `Result` with the crate's [`Error`].
-pub type Result<T> = core::result::Result<T, Error>;
+/// `Result` with the crate's [`Error`] as the default error type, so that a glob import
+/// (`use sph_acoustics::*`) leaves `Result<T, E>` with any other error type usable.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
 
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {

@@ -10,13 +10,18 @@
 //! |---|---|---|
 //! | [`Kernel`] | [`CubicSpline`] | smoothing kernel `W(r, h)` |
 //! | [`NeighborSearch`] | [`AllPairs`] | which particles interact |
-//! | [`AcousticEquations`] | [`LinearAcoustics`] | rates of `drho` and `u` (paper's eqs 10-12) |
+//! | [`AcousticEquations`] | [`LinearAcoustics`] | rates of `drho` and `u` (paper's eqs 10-12), as two [`PairEquation`]s |
 //! | [`Integrator`] | [`LeapFrog`] | one time step ([`PredictorCorrector`] too) |
 //!
 //! around [`Particles`] (struct of arrays), a driven [`Source`] ([`PlaneWave`]), the
 //! [`Simulation`] driver (observer hook, [`RunStats`]), exact solutions
 //! ([`PipeSolution`]) and error norms ([`ErrorNorms`]). Everything is generic over the
 //! scalar `T: `[`Real`] (`f32`, `f64`) and the dimension `const D: usize`.
+//!
+//! Every equation runs on one loop, the [`PairEngine`] ([`engine`]): an equation states
+//! its per-particle values, one pair's terms and each row's finish, and gets stored or
+//! evaluated gradients, the AVX-512F/AVX2 copies and the `parallel` feature from it,
+//! in the crate or outside it ([`PairEquation`] shows a user-defined equation).
 //!
 //! Boundaries wrap the equations: [`MirrorWalls`] (rigid or soft plane [`Wall`]s by
 //! mirror images, no ghost particles) and [`Sponge`] (absorbing [`SpongeLayer`]s).
@@ -108,7 +113,7 @@ pub use ramped_tone::RampedTone;
 pub use scalar::Real;
 pub use scene::{LatticeScene, Pipe1d, PipeSimulation, Region, SceneParts};
 pub use scene::{PlaneWave2d, WallReflection2d};
-pub use simulation::{RunStats, Simulation, SimulationBuilder, StepView};
+pub use simulation::{LatticeSimulation, RunStats, Simulation, SimulationBuilder, StepView};
 pub use source::{NoSource, PlaneWave, Source};
 pub use spherical_wave::SphericalWave;
 pub use split_source::SplitSource;

@@ -18,6 +18,7 @@ use crate::error::{finite, Error, Result};
 use crate::kernel::Kernel;
 use crate::particles::Particles;
 use crate::scalar::{norm_squared, sub, Real};
+use crate::simulation::StepView;
 
 /// Shepard interpolation of the per-particle values `field(j)` at `point` (m) with
 /// kernel `kernel` and smoothing length `h` (m); `None` when no particle lies within
@@ -42,7 +43,7 @@ pub fn shepard<T, const D: usize, K>(
 ) -> Option<T>
 where
     T: Real,
-    K: Kernel<T, D>,
+    K: Kernel<T, D> + ?Sized,
 {
     let support = kernel.support_radius(h);
     let support_squared = support * support;
@@ -142,6 +143,36 @@ impl<T: Real, const D: usize> Probes<T, D> {
         let drho = particles.drho();
         for point in &self.points {
             let p = shepard(kernel, h, particles, point, |j| equations.pressure(drho[j]));
+            self.samples.push(p.unwrap_or_else(T::nan));
+        }
+    }
+
+    /// Samples the pressure at every probe from what an observer sees after a step
+    /// ([`StepView`]: the particles, the kernel, `h` and the equation of state).
+    ///
+    /// ```
+    /// use core::ops::ControlFlow;
+    /// use sph_acoustics::*;
+    ///
+    /// let pipe = Pipe1d { dx: 0.1, t_end: 0.02, ..Pipe1d::table1() };
+    /// let mut sim = pipe.build::<f64>()?;
+    /// let mut probes = Probes::new(vec![[1.0], [5.0]])?;
+    /// sim.run_with(pipe.t_end, |view| {
+    ///     probes.record_view(view);
+    ///     ControlFlow::Continue(())
+    /// })?;
+    /// assert_eq!(probes.len() as u64, sim.steps());
+    /// // The wave (340 m/s) has passed 1 m within 0.02 s, but not 5 m... nearly: 6.8 m.
+    /// assert!(probes.series(0).any(|p| p.abs() > 0.1 * pipe.amplitude));
+    /// # Ok::<(), sph_acoustics::Error>(())
+    /// ```
+    pub fn record_view(&mut self, view: &StepView<'_, T, D>) {
+        self.times.push(view.t);
+        let drho = view.particles.drho();
+        for point in &self.points {
+            let p = shepard(view.kernel, view.h, view.particles, point, |j| {
+                (view.pressure)(drho[j])
+            });
             self.samples.push(p.unwrap_or_else(T::nan));
         }
     }

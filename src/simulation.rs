@@ -109,15 +109,33 @@ impl RunStats {
     }
 }
 
-/// What the observer sees after each step.
-#[derive(Debug)]
+/// What the observer sees after each step: the state, and what it takes to interpolate
+/// it (the kernel, `h` and the equation of state), so that an observer can record
+/// [`Probes`](crate::Probes) from the view alone ([`Probes::record_view`](crate::Probes::record_view)).
 pub struct StepView<'a, T, const D: usize> {
-    /// Steps completed in this run.
+    /// Steps completed in this run ([`Simulation::view`]: since the build).
     pub step: u64,
     /// Simulated time (s).
     pub t: T,
     /// The particles at time `t`.
     pub particles: &'a Particles<T, D>,
+    /// Smoothing length (m).
+    pub h: T,
+    /// The simulation's kernel.
+    pub kernel: &'a dyn Kernel<T, D>,
+    /// The equation of state: pressure (Pa) of a density perturbation (kg/m^D).
+    pub pressure: &'a (dyn Fn(T) -> T + Sync),
+}
+
+impl<T: Real, const D: usize> core::fmt::Debug for StepView<'_, T, D> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("StepView")
+            .field("step", &self.step)
+            .field("t", &self.t)
+            .field("particles", &self.particles.len())
+            .field("h", &self.h)
+            .finish_non_exhaustive()
+    }
 }
 
 /// The physical part of a simulation: what the integrator sees through [`AcousticSystem`].
@@ -139,6 +157,9 @@ where
     skin: T,
     x_at_build: Vec<[T; D]>,
     builds: u64,
+    /// Set by `drift` and `positions_changed`: whether the current step moved the
+    /// particles (checked by the driver when the equations advect).
+    moved: bool,
     /// Driven particles that some fluid particle's neighbour list names: those a rate
     /// can read.
     driven_interacting: Vec<u32>,
@@ -287,6 +308,7 @@ where
     }
 
     fn positions_changed(&mut self) {
+        self.moved = true;
         let limit = self.rebuild_limit();
         // Blocks without an early exit inside, so that the comparison vectorises.
         let moved_too_far = self
@@ -303,6 +325,7 @@ where
 
     /// The drift and the skin test in one pass.
     fn drift(&mut self, dt: T) {
+        self.moved = true;
         let limit = self.rebuild_limit();
         let fields = self.particles.fields_mut();
         let block = |x: &mut [[T; D]], u: &[[T; D]], x0: &[[T; D]]| {
@@ -390,6 +413,12 @@ pub struct Simulation<
     limit: Option<StabilityLimit>,
     growth: GrowthGuard,
 }
+
+/// A [`Simulation`] of a lattice scene ([`LatticeScene::builder`](crate::LatticeScene::builder),
+/// [`SceneParts::into_builder`](crate::SceneParts::into_builder)) with the default
+/// kernel, search and integrator: equations `E`, source `S`, domain `B`.
+pub type LatticeSimulation<T, const D: usize, E, S, B = Open> =
+    Simulation<T, D, CubicSpline, AllPairs, E, LeapFrog<T, D>, S, B>;
 
 /// Assembles a [`Simulation`]: particles, equations, source, `h` and `dt` are required;
 /// the kernel, search and integrator default to [`CubicSpline`], [`AllPairs`] and
@@ -696,6 +725,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             skin,
             x_at_build: Vec::new(),
             builds: 0,
+            moved: false,
             driven_interacting: Vec::new(),
             driven_quiet: Vec::new(),
             quiet_behind: None,
@@ -711,6 +741,9 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             self.settings.dt,
             &self.settings.safety,
         )?;
+        system
+            .equations
+            .check_scene(&system.particles, support, dt)?;
         let growth = GrowthGuard::new(self.settings.safety.growth_factor, &system.particles);
         system.drive(self.settings.t0);
         Ok(Simulation {
@@ -802,11 +835,16 @@ where
             dt: dt.as_f64(),
             ..RunStats::default()
         };
+        let advects = self.system.equations.advects();
         for k in 0..n {
             let t = t0 + T::of(k as f64) * dt;
+            self.system.moved = false;
             stats.interactions += self.integrator.step(&mut self.system, t, dt);
             stats.steps += 1;
             self.steps += 1;
+            if advects && !self.system.moved {
+                return Err(Error::IntegratorIgnoresAdvection { step: self.steps });
+            }
             self.t = if k + 1 == n { t_end } else { t + dt };
             let check = (k + 1) % self.check_interval == 0 || k + 1 == n;
             if check || observed {
@@ -817,10 +855,15 @@ where
                 let (step, time) = (self.steps, self.t.as_f64());
                 self.growth.check(&self.system.particles, step, time)?;
             }
+            let equations = &self.system.equations;
+            let pressure = |drho: T| equations.pressure(drho);
             let view = StepView {
                 step: stats.steps,
                 t: self.t,
                 particles: &self.system.particles,
+                h: self.system.h,
+                kernel: &self.system.kernel,
+                pressure: &pressure,
             };
             if observer(&view).is_break() {
                 break;
@@ -891,6 +934,24 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
     /// The particles.
     pub fn particles(&self) -> &Particles<T, D> {
         &self.system.particles
+    }
+
+    /// Calls `look` with a view of the current state, as an observer of
+    /// [`run_with`](Self::run_with) sees it (`step` counts the steps since the build).
+    pub fn view<R>(&self, look: impl FnOnce(&StepView<'_, T, D>) -> R) -> R
+    where
+        K: Kernel<T, D>,
+    {
+        let equations = &self.system.equations;
+        let pressure = |drho: T| equations.pressure(drho);
+        look(&StepView {
+            step: self.steps,
+            t: self.t,
+            particles: &self.system.particles,
+            h: self.system.h,
+            kernel: &self.system.kernel,
+            pressure: &pressure,
+        })
     }
 
     /// Simulated time (s).
@@ -1067,7 +1128,8 @@ mod tests {
         .build();
         assert!(built.is_ok());
         let wall = crate::Wall::rigid([-0.5 * dx], [1.0]).unwrap();
-        let equations = crate::MirrorWalls::new(LinearAcoustics::new(1.0, 340.0).unwrap(), vec![wall]);
+        let equations =
+            crate::MirrorWalls::new(LinearAcoustics::new(1.0, 340.0).unwrap(), vec![wall]);
         let built = SimulationBuilder::new(
             ring_particles(200, 1, dx),
             equations,

@@ -237,3 +237,61 @@ fn blow_up_is_reported_not_returned() {
         other => panic!("expected NonFinite or Unbounded, got {other:?}"),
     }
 }
+
+/// An integrator that never moves the particles, in a scene whose equations advect them,
+/// is stopped at its first step instead of running a different scheme silently; the
+/// same integrator runs where the equations keep particles fixed.
+#[test]
+fn an_integrator_that_ignores_advection_is_an_error() {
+    /// Symplectic Euler without the drift.
+    #[derive(Default)]
+    struct Forgetful {
+        drho_rate: Vec<f64>,
+        u_rate: Vec<[f64; 1]>,
+    }
+    impl Integrator<f64, 1> for Forgetful {
+        fn step<S: AcousticSystem<f64, 1>>(&mut self, system: &mut S, t: f64, dt: f64) -> u64 {
+            let n = system.particles().len();
+            self.drho_rate.resize(n, 0.0);
+            self.u_rate.resize(n, [0.0]);
+            system.drive(t);
+            let mut pairs = system.velocity_rate(&mut self.u_rate);
+            let fields = system.particles_mut().fields_mut();
+            for i in 0..n {
+                if fields.role[i] == Role::Fluid {
+                    fields.u[i][0] += dt * self.u_rate[i][0];
+                }
+            }
+            pairs += system.density_rate(&mut self.drho_rate);
+            let fields = system.particles_mut().fields_mut();
+            for i in 0..n {
+                if fields.role[i] == Role::Fluid {
+                    fields.drho[i] += dt * self.drho_rate[i];
+                }
+            }
+            system.drive(t + dt);
+            pairs
+        }
+        fn reset(&mut self) {}
+    }
+    let pipe = Pipe1d {
+        dx: 0.5,
+        t_end: 0.01,
+        ..Pipe1d::table1()
+    };
+    let mut sim = pipe
+        .build_with(CubicSpline, AllPairs, Forgetful::default())
+        .unwrap();
+    assert_eq!(
+        sim.run(pipe.t_end),
+        Err(Error::IntegratorIgnoresAdvection { step: 1 })
+    );
+    let strict = Pipe1d {
+        linearisation: Linearisation::Strict,
+        ..pipe
+    };
+    let mut sim = strict
+        .build_with(CubicSpline, AllPairs, Forgetful::default())
+        .unwrap();
+    assert!(sim.run(strict.t_end).is_ok());
+}

@@ -136,6 +136,104 @@ fn checker_rejects_a_wrong_derivative() {
     ));
 }
 
+/// With no points of its own, the checker still finds a wrong derivative (at its
+/// built-in sample points).
+#[test]
+fn checker_needs_no_points_to_find_a_wrong_derivative() {
+    struct Doubled;
+    impl Kernel<f64, 1> for Doubled {
+        fn support_radius(&self, h: f64) -> f64 {
+            2.0 * h
+        }
+        fn value(&self, r: f64, h: f64) -> f64 {
+            Kernel::<f64, 1>::value(&CubicSpline, r, h)
+        }
+        fn dw_dr(&self, r: f64, h: f64) -> f64 {
+            2.0 * Kernel::<f64, 1>::dw_dr(&CubicSpline, r, h)
+        }
+    }
+    assert!(matches!(
+        checks::check_all::<f64, 1, _>(&Doubled, 0.13, &[]),
+        Err(KernelViolation::Derivative { .. })
+    ));
+    assert_eq!(
+        checks::check_all::<f64, 1, _>(&CubicSpline, 0.13, &[]),
+        Ok(())
+    );
+}
+
+/// A kernel that is NaN somewhere inside its support, infinite at `r = 0`, or has a NaN
+/// support radius is refused as non-finite.
+#[test]
+fn checker_rejects_non_finite_kernels() {
+    /// The cubic spline with a defect chosen by `kind`.
+    struct Broken {
+        kind: u8,
+    }
+    impl Kernel<f64, 1> for Broken {
+        fn support_radius(&self, h: f64) -> f64 {
+            if self.kind == 2 {
+                f64::NAN
+            } else {
+                2.0 * h
+            }
+        }
+        fn value(&self, r: f64, h: f64) -> f64 {
+            match self.kind {
+                0 if (0.8 * h..0.9 * h).contains(&r) => f64::NAN,
+                1 if r == 0.0 => f64::INFINITY,
+                _ => Kernel::<f64, 1>::value(&CubicSpline, r, h),
+            }
+        }
+        fn dw_dr(&self, r: f64, h: f64) -> f64 {
+            Kernel::<f64, 1>::dw_dr(&CubicSpline, r, h)
+        }
+    }
+    for kind in 0..3 {
+        let found = checks::check_all::<f64, 1, _>(&Broken { kind }, 0.13, &[]);
+        assert!(
+            matches!(found, Err(KernelViolation::NonFinite { .. })),
+            "kind {kind}: {found:?}"
+        );
+    }
+}
+
+/// A kernel cut off at its support radius (normalised, but not zero at the edge) is
+/// refused as discontinuous.
+#[test]
+fn checker_rejects_a_kernel_cut_off_at_its_support() {
+    /// The Gaussian `exp(-q^2) / (sqrt(pi) h)` cut at `q = 1.5`, renormalised.
+    struct CutGaussian;
+    const Q: f64 = 1.5;
+    /// erf(1.5).
+    const ERF_Q: f64 = 0.966_105_146_475_310_7;
+    impl Kernel<f64, 1> for CutGaussian {
+        fn support_radius(&self, h: f64) -> f64 {
+            Q * h
+        }
+        fn value(&self, r: f64, h: f64) -> f64 {
+            let q = r / h;
+            if q < Q {
+                (-q * q).exp() / (std::f64::consts::PI.sqrt() * h * ERF_Q)
+            } else {
+                0.0
+            }
+        }
+        fn dw_dr(&self, r: f64, h: f64) -> f64 {
+            let q = r / h;
+            if q < Q {
+                -2.0 * q / h * self.value(r, h)
+            } else {
+                0.0
+            }
+        }
+    }
+    assert!(matches!(
+        checks::check_all::<f64, 1, _>(&CutGaussian, 0.13, &[]),
+        Err(KernelViolation::Discontinuous { .. })
+    ));
+}
+
 /// The same properties for every kernel the crate ships, in 1D, 2D, 3D, f64 and f32.
 macro_rules! kernel_suite {
     ($name:ident, $kernel:expr, $support:expr) => {

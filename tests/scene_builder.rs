@@ -170,7 +170,11 @@ fn walls_bound_the_fluid_and_must_not_cut_a_particle() {
         .parts(strict(1.0))
         .unwrap();
     assert_eq!(parts.equations.corners().len(), 1);
-    parts.into_builder(NoSource, 0.13, 1e-5).unwrap();
+    parts
+        .into_builder(NoSource, 0.13, 1e-5)
+        .unwrap()
+        .build()
+        .unwrap();
     // Two parallel walls closer than two kernel supports (a thin gap) would need images
     // of images: refused once h is known.
     let parts = LatticeScene::new(square(), 0.1, 1.0)
@@ -179,7 +183,29 @@ fn walls_bound_the_fluid_and_must_not_cut_a_particle() {
         .wall(Wall::rigid([0.3, 0.0], [-1.0, 0.0]).unwrap())
         .parts(strict(1.0))
         .unwrap();
-    let err = parts.into_builder(NoSource, 0.13, 1e-5).unwrap_err();
+    let err = parts
+        .into_builder(NoSource, 0.13, 1e-5)
+        .unwrap()
+        .build()
+        .unwrap_err();
+    assert!(
+        matches!(err, Error::InvalidParameter { name: "walls", .. }),
+        "{err:?}"
+    );
+    // A gap of 0.6 m is wide enough for the cubic spline's support (2h = 0.26 m) but
+    // not for the quintic spline's (3h = 0.39 m): the builder checks the kernel it runs.
+    let gap = || {
+        LatticeScene::new(square(), 0.1, 1.0)
+            .unwrap()
+            .wall(Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap())
+            .wall(Wall::rigid([0.6, 0.0], [-1.0, 0.0]).unwrap())
+            .parts(strict(1.0))
+            .unwrap()
+            .into_builder(NoSource, 0.13, 1e-5)
+            .unwrap()
+    };
+    gap().build().unwrap();
+    let err = gap().kernel(QuinticSpline).build().unwrap_err();
     assert!(
         matches!(err, Error::InvalidParameter { name: "walls", .. }),
         "{err:?}"
@@ -275,6 +301,8 @@ fn bad_scenes_are_errors() {
         .unwrap()
         .sponge(stiff)
         .builder(strict(1.0), NoSource, 0.13, 1e-5)
+        .unwrap()
+        .build()
         .unwrap_err();
     assert!(matches!(err, Error::TimeStepAboveLimit { .. }), "{err:?}");
     // A periodic ball.

@@ -155,7 +155,10 @@ fn mirror_walls_rates_are_the_same_for_every_gradient_storage() {
             .collect();
         (bits, terms)
     };
-    let bare = rates(&MirrorWalls::new(linear, Vec::new()), GradientStorage::Stored);
+    let bare = rates(
+        &MirrorWalls::new(linear, Vec::new()),
+        GradientStorage::Stored,
+    );
     for wall in [
         Wall::rigid([0.0, -0.2], [-0.3, 1.0]).unwrap(),
         Wall::soft([0.0, -0.2], [-0.3, 1.0]).unwrap(),

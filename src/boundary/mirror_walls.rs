@@ -3,7 +3,9 @@
 use super::wall::Wall;
 use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState, RowContext};
 use crate::equations::AcousticEquations;
+use crate::error::{Error, Result};
 use crate::kernel::Kernel;
+use crate::particles::{Particles, Role};
 use crate::scalar::{dot, norm_squared, sub, Real};
 
 /// Equations `E` with plane walls: the rates of `E` plus, for every [`Wall`], the pair
@@ -285,17 +287,51 @@ where
     fn supports_periodic(&self) -> bool {
         self.walls.is_empty() && self.inner.supports_periodic()
     }
+
+    /// No fluid particle within `support` of two walls that are not perpendicular (a
+    /// thin gap or an oblique corner, where the mirror images, corner images included,
+    /// do not complete the support); then the inner equations' checks.
+    fn check_scene(&self, particles: &Particles<T, D>, support: T, dt: T) -> Result<()> {
+        if self.walls.len() >= 2 {
+            let (x, role) = (particles.x(), particles.role());
+            for (i, xi) in x.iter().enumerate() {
+                if role[i] != Role::Fluid {
+                    continue;
+                }
+                let near: Vec<&Wall<T, D>> = self
+                    .walls
+                    .iter()
+                    .filter(|w| w.signed_distance(xi) < support)
+                    .collect();
+                // Perpendicular walls meet at corners, whose images are added; any
+                // other pair (a thin gap, an oblique corner) would need more.
+                let covered = near
+                    .iter()
+                    .enumerate()
+                    .all(|(a, wa)| near[a + 1..].iter().all(|wb| perpendicular(wa, wb)));
+                if !covered {
+                    return Err(Error::InvalidParameter {
+                        name: "walls",
+                        value: support.as_f64(),
+                        reason: "a particle lies within the kernel support (value) of two \
+                                 walls that are not perpendicular: thin gaps and oblique \
+                                 corners need images of images, which MirrorWalls does not add",
+                    });
+                }
+            }
+        }
+        self.inner.check_scene(particles, support, dt)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::boundary::WallKind;
-    use crate::equations::{LinearAcoustics, Linearisation};
     use crate::engine::evaluate_rates;
+    use crate::equations::{LinearAcoustics, Linearisation};
     use crate::kernel::CubicSpline;
     use crate::neighbor::{AllPairs, CellList, NeighborList, NeighborSearch};
-    use crate::particles::{Particles, Role};
     use crate::simulation::SimulationBuilder;
     use crate::source::NoSource;
     use crate::stability::lattice_symbol;

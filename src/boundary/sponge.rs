@@ -218,7 +218,6 @@ macro_rules! forward_to_inner {
     };
 }
 
-
 impl<E, T, const D: usize> PairEquation<T, D, Continuity> for Sponge<E, T, D>
 where
     T: Real,
@@ -275,5 +274,20 @@ where
 
     fn supports_periodic(&self) -> bool {
         self.inner.supports_periodic()
+    }
+
+    /// `sigma_max dt <= 1` for every layer (the explicit damping's limit); then the
+    /// inner equations' checks.
+    fn check_scene(&self, particles: &crate::Particles<T, D>, support: T, dt: T) -> Result<()> {
+        for layer in &self.layers {
+            let limit = 1.0 / layer.sigma_max().as_f64();
+            if dt.as_f64() > limit {
+                return Err(crate::Error::TimeStepAboveLimit {
+                    dt: dt.as_f64(),
+                    limit,
+                });
+            }
+        }
+        self.inner.check_scene(particles, support, dt)
     }
 }

@@ -101,12 +101,13 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> Clone for PairEngine<T
     }
 }
 
-impl<T: Real, const D: usize, E: AcousticEquations<T, D>> core::fmt::Debug
-    for PairEngine<T, D, E>
-{
+impl<T: Real, const D: usize, E: AcousticEquations<T, D>> core::fmt::Debug for PairEngine<T, D, E> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("PairEngine")
-            .field("particles", &self.density_values.len().max(self.velocity_values.len()))
+            .field(
+                "particles",
+                &self.density_values.len().max(self.velocity_values.len()),
+            )
             .finish()
     }
 }
@@ -224,27 +225,43 @@ where
         &particles.mass()[..n],
         &particles.role()[..n],
     );
-    let state = |k: usize| ParticleState {
-        x: x[k],
-        u: u[k],
-        drho: drho[k],
-        mass: mass[k],
+    let state = |x: &[T; D], u: &[T; D], drho: &T, mass: &T| ParticleState {
+        x: *x,
+        u: *u,
+        drho: *drho,
+        mass: *mass,
     };
     let in_parallel = use_parallel(pairs.pair_count());
 
-    // 1. The values every pair reads.
+    // 1. The values every pair reads: one map over zipped slices (no bounds checks).
+    let initialize = |r: core::ops::Range<usize>| {
+        x[r.clone()]
+            .iter()
+            .zip(&u[r.clone()])
+            .zip(&drho[r.clone()])
+            .zip(&mass[r])
+            .map(|(((x, u), drho), mass)| equation.initialize(&state(x, u, drho, mass)))
+    };
     values.clear();
     #[cfg(feature = "parallel")]
     if in_parallel {
         use rayon::prelude::*;
-        (0..n)
-            .into_par_iter()
-            .with_min_len(CHUNK)
-            .map(|k| equation.initialize(&state(k)))
-            .collect_into_vec(values);
+        values.resize(
+            n,
+            equation.initialize(&state(&x[0], &u[0], &drho[0], &mass[0])),
+        );
+        values
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let r = c * CHUNK..(c * CHUNK + chunk.len());
+                for (v, value) in chunk.iter_mut().zip(initialize(r)) {
+                    *v = value;
+                }
+            });
     }
     if !in_parallel {
-        values.extend((0..n).map(|k| equation.initialize(&state(k))));
+        values.extend(initialize(0..n));
     }
     let values = &values[..];
 
@@ -275,15 +292,26 @@ where
         particles,
         neighbors: context.neighbors,
     };
+    // Rows `k0..k0 + out.len()`, over zipped slices (no bounds checks).
     let finish = |k0: usize, out: &mut [P::Rate]| -> u64 {
+        let r = k0..k0 + out.len();
         let mut count = 0;
-        for (k, out_k) in (k0..).zip(out.iter_mut()) {
-            *out_k = if role[k] == Role::Fluid {
-                let mut sum = sums[k];
+        let rows = out
+            .iter_mut()
+            .zip(&sums[r.clone()])
+            .zip(&values[r.clone()])
+            .zip(&role[r.clone()])
+            .zip(&x[r.clone()])
+            .zip(&u[r.clone()])
+            .zip(&drho[r.clone()])
+            .zip(&mass[r]);
+        for (k, (((((((out_k, sum), value), role), x), u), drho), mass)) in (k0..).zip(rows) {
+            *out_k = if *role == Role::Fluid {
+                let mut sum = *sum;
                 if equation.has_images() {
-                    count += equation.add_images(&images, k, &values[k], &mut sum);
+                    count += equation.add_images(&images, k, value, &mut sum);
                 }
-                flush(equation.finish(&state(k), sum))
+                flush(equation.finish(&state(x, u, drho, mass), sum))
             } else {
                 zero
             };

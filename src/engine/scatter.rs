@@ -96,9 +96,14 @@ pub(crate) unsafe fn scatter_rows<T, const D: usize, G, V, R>(
             let stop = end.min(e1);
             while e < stop {
                 let j = unsafe { *indices.get_unchecked(e) as usize };
-                pair(unsafe { &mut *out_row(j) }, &values, &mut sum, i, j, unsafe {
-                    grads.get_unchecked(e - e0)
-                });
+                pair(
+                    unsafe { &mut *out_row(j) },
+                    &values,
+                    &mut sum,
+                    i,
+                    j,
+                    unsafe { grads.get_unchecked(e - e0) },
+                );
                 e += 1;
             }
         }
@@ -193,7 +198,9 @@ pub(crate) unsafe fn pair_loop<T, const D: usize, R, P, G>(
             // SAFETY: as this function's contract: a pair `(i, j)` of a block's rows has
             // `j - i < block_rows`, so `j` lies in the window of two blocks.
             unsafe {
-                scatter_dispatch::<T, D, R, P, G>(equation, g, offsets, indices, values, rows, window)
+                scatter_dispatch::<T, D, R, P, G>(
+                    equation, g, offsets, indices, values, rows, window,
+                )
             }
         });
         return;

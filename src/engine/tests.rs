@@ -120,7 +120,12 @@ fn full_row_rates<const D: usize>(
     corrected: bool,
 ) -> (Vec<f64>, Vec<[f64; D]>) {
     let (rho0, c0) = (1.2, 340.0);
-    let (x, u, drho, mass) = (particles.x(), particles.u(), particles.drho(), particles.mass());
+    let (x, u, drho, mass) = (
+        particles.x(),
+        particles.u(),
+        particles.drho(),
+        particles.mass(),
+    );
     let rho = |k: usize| match linearisation {
         Linearisation::Paper => rho0 + drho[k],
         Linearisation::Strict => rho0,
@@ -193,7 +198,10 @@ fn full_row_rates<const D: usize>(
 fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
     let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(scale > 0.0);
-    a.iter().zip(b).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs())) / scale
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()))
+        / scale
 }
 
 fn engine_matches_full_rows<const D: usize>(linearisation: Linearisation, corrected: bool) {
@@ -217,15 +225,25 @@ fn engine_matches_full_rows<const D: usize>(linearisation: Linearisation, correc
         .filter(|&i| particles.role()[i] == Role::Fluid)
         .map(|i| full.neighbors(i).len())
         .sum();
-    assert_eq!(count, 2 * fluid_entries as u64, "both rates count every fluid row");
+    assert_eq!(
+        count,
+        2 * fluid_entries as u64,
+        "both rates count every fluid row"
+    );
     // The corrected rates sum M_i^{-1} g u_ij as trace(M_i^{-1} sum u_ij g^T): the same
     // to round-off amplified by the condition of M_i.
     let tolerance = if corrected { 1e-11 } else { 1e-13 };
     let d = relative_difference(&a_density, &b_density);
-    assert!(d <= tolerance, "density D={D} {linearisation:?} kgc={corrected}: {d:e}");
+    assert!(
+        d <= tolerance,
+        "density D={D} {linearisation:?} kgc={corrected}: {d:e}"
+    );
     let flat = |v: &[[f64; D]]| v.iter().flatten().copied().collect::<Vec<_>>();
     let d = relative_difference(&flat(&a_velocity), &flat(&b_velocity));
-    assert!(d <= tolerance, "velocity D={D} {linearisation:?} kgc={corrected}: {d:e}");
+    assert!(
+        d <= tolerance,
+        "velocity D={D} {linearisation:?} kgc={corrected}: {d:e}"
+    );
     for i in (0..particles.len()).filter(|&i| particles.role()[i] == Role::Driven) {
         assert_eq!((b_density[i], b_velocity[i]), (0.0, [0.0; D]));
     }
@@ -484,4 +502,87 @@ fn engine_rates_equal_full_row_sums_1d_2d_3d() {
             engine_matches_full_rows::<3>(lin, corrected);
         }
     }
+}
+
+/// The kernel-corrected equations and mirror walls (image terms in the parallel finish)
+/// give bitwise the same rates on 1, 2 and 3 threads, and match the serial loop to
+/// round-off.
+#[cfg(feature = "parallel")]
+#[test]
+fn corrected_and_walls_are_bitwise_independent_of_the_thread_count() {
+    use crate::boundary::{MirrorWalls, Wall};
+    use crate::neighbor::CellList;
+    let side = 110;
+    let random = scene::<2>(side * side, 5);
+    let x = (0..side * side)
+        .map(|m| {
+            let jitter = random.x()[m];
+            [
+                ((m % side) as f64 + 0.5 + 0.3 * (jitter[0] - 0.5)) / side as f64,
+                ((m / side) as f64 + 0.5 + 0.3 * (jitter[1] - 0.5)) / side as f64,
+            ]
+        })
+        .collect();
+    let particles = Particles::new(
+        x,
+        random.u().to_vec(),
+        random.drho().to_vec(),
+        random.mass().to_vec(),
+        random.role().to_vec(),
+    )
+    .unwrap();
+    let h = 1.3 / side as f64;
+    let mut full = NeighborList::new();
+    CellList::new().find(particles.x(), 2.1 * h, &mut full);
+    let mut pairs = PairList::new();
+    pairs.build(&full, particles.role());
+    pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
+    assert!(pairs.pair_count() >= crate::neighbor::PARALLEL_MIN_PAIRS);
+    let context = PairContext {
+        kernel: &CubicSpline,
+        h,
+        neighbors: &full,
+        pairs: &pairs,
+    };
+    fn rates<E: crate::AcousticEquations<f64, 2>>(
+        eq: &E,
+        context: &PairContext<'_, f64, 2, CubicSpline>,
+        particles: &Particles<f64, 2>,
+        threads: usize,
+        serial: bool,
+    ) -> Vec<f64> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            super::scatter::FORCE_SERIAL.with(|f| f.set(serial));
+            let n = particles.len();
+            let mut engine = PairEngine::new();
+            let (mut a, mut b) = (vec![0.0; n], vec![[0.0; 2]; n]);
+            engine.density_rate(eq, context, particles, &mut a);
+            engine.velocity_rate(eq, context, particles, &mut b);
+            super::scatter::FORCE_SERIAL.with(|f| f.set(false));
+            a.into_iter().chain(b.into_iter().flatten()).collect()
+        })
+    }
+    let kgc = crate::CorrectedAcoustics::new(1.2, 340.0).unwrap();
+    let walls = MirrorWalls::new(
+        LinearAcoustics::new(1.2, 340.0).unwrap(),
+        vec![
+            Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap(),
+            Wall::soft([0.0, 0.0], [0.0, 1.0]).unwrap(),
+        ],
+    );
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let independent = |check: &dyn Fn(usize, bool) -> Vec<f64>| {
+        let one = check(1, false);
+        for threads in [2, 3] {
+            assert_eq!(bits(&one), bits(&check(threads, false)));
+        }
+        let serial = check(1, true);
+        assert!(relative_difference(&serial, &one) <= 1e-12);
+    };
+    independent(&|t, s| rates(&kgc, &context, &particles, t, s));
+    independent(&|t, s| rates(&walls, &context, &particles, t, s));
 }

@@ -125,22 +125,37 @@ fn apply<T: Real, const D: usize>(m: &[[T; D]; D], v: [T; D]) -> [T; D] {
 /// `M_i` and another sum of the same row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CorrectedSum<T, const D: usize, S> {
-    /// $M_i = -\sum_j V_j\, \mathbf x_{ij} \otimes \nabla_i W_{ij}$.
+    /// $M_i = -\sum_j V_j\, \mathbf x_{ij} \otimes \nabla_i W_{ij}$ (upper triangle; the
+    /// matrix is symmetric).
     pub m: [[T; D]; D],
     /// The rate's uncorrected sum.
     pub sum: S,
 }
 
-/// Adds $-V\, \mathbf x_{ij} \otimes \nabla_i W_{ij}$ to `m` (the same for both rows of
-/// a pair, each with its partner's volume).
+/// Adds $-V\, \mathbf x_{ij} \otimes \nabla_i W_{ij}$ to the upper triangle of `m` (the
+/// same for both rows of a pair, each with its partner's volume). A radial kernel's
+/// gradient is parallel to $\mathbf x_{ij}$, so `M_i` is symmetric: the lower triangle
+/// is filled in by [`symmetric`] when the row is finished.
 #[inline(always)]
 fn add_correction<T: Real, const D: usize>(m: &mut [[T; D]; D], volume: T, pair: &Pair<T, D>) {
-    for (row, &xij) in m.iter_mut().zip(&pair.xij) {
-        let vx = volume * xij;
-        for (m, &grad) in row.iter_mut().zip(&pair.grad) {
+    for (a, row) in m.iter_mut().enumerate() {
+        let vx = volume * pair.xij[a];
+        for (m, &grad) in row.iter_mut().zip(&pair.grad).skip(a) {
             *m = *m - vx * grad;
         }
     }
+}
+
+/// `m` with its lower triangle copied from its upper one.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // index notation: m[a][b] = m[b][a]
+fn symmetric<T: Real, const D: usize>(mut m: [[T; D]; D]) -> [[T; D]; D] {
+    for a in 1..D {
+        for b in 0..a {
+            m[a][b] = m[b][a];
+        }
+    }
+    m
 }
 
 /// The continuity equation: row `i` sums $T_i = \sum_j V_j\, \mathbf u_{ij} \otimes
@@ -188,7 +203,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for CorrectedAcoust
 
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> T {
-        let m_inv = invert(sum.m).unwrap_or_else(identity);
+        let m_inv = invert(symmetric(sum.m)).unwrap_or_else(identity);
         let mut trace = T::zero();
         for (m_row, t_row) in m_inv.iter().zip(&sum.sum) {
             trace = trace + dot_nonzero(m_row, t_row);
@@ -222,7 +237,14 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for CorrectedAcoustic
     }
 
     #[inline(always)]
-    fn pair(&self, pair: &Pair<T, D>, a: &(T, T), b: &(T, T), sum_i: &mut Self::Sum, sum_j: &mut Self::Sum) {
+    fn pair(
+        &self,
+        pair: &Pair<T, D>,
+        a: &(T, T),
+        b: &(T, T),
+        sum_i: &mut Self::Sum,
+        sum_j: &mut Self::Sum,
+    ) {
         add_correction(&mut sum_i.m, b.1, pair);
         add_correction(&mut sum_j.m, a.1, pair);
         let dp = b.0 - a.0;
@@ -235,7 +257,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for CorrectedAcoustic
 
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> [T; D] {
-        let m_inv = invert(sum.m).unwrap_or_else(identity);
+        let m_inv = invert(symmetric(sum.m)).unwrap_or_else(identity);
         let corrected = apply(&m_inv, sum.sum);
         let inv_rho = T::one() / self.density(particle.drho);
         corrected.map(|v| -v * inv_rho)

@@ -118,7 +118,14 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for LinearAcoustics
     }
 
     #[inline(always)]
-    fn pair(&self, pair: &Pair<T, D>, a: &([T; D], T), b: &([T; D], T), sum_i: &mut T, sum_j: &mut T) {
+    fn pair(
+        &self,
+        pair: &Pair<T, D>,
+        a: &([T; D], T),
+        b: &([T; D], T),
+        sum_i: &mut T,
+        sum_j: &mut T,
+    ) {
         let s = dot_nonzero(&sub(&a.0, &b.0), &pair.grad);
         *sum_i = *sum_i + b.1 * s;
         *sum_j = *sum_j + a.1 * s;
@@ -149,7 +156,14 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for LinearAcoustics<T
     }
 
     #[inline(always)]
-    fn pair(&self, pair: &Pair<T, D>, a: &(T, T), b: &(T, T), sum_i: &mut [T; D], sum_j: &mut [T; D]) {
+    fn pair(
+        &self,
+        pair: &Pair<T, D>,
+        a: &(T, T),
+        b: &(T, T),
+        sum_i: &mut [T; D],
+        sum_j: &mut [T; D],
+    ) {
         let factor_i = b.1 * (a.0 + b.0);
         let factor_j = a.1 * (b.0 + a.0);
         for k in 0..D {

@@ -17,6 +17,8 @@ pub use corrected_acoustics::{CorrectedAcoustics, CorrectedSum};
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
 
 use crate::engine::{Continuity, Momentum, PairEquation};
+use crate::error::Result;
+use crate::particles::Particles;
 use crate::scalar::Real;
 
 /// A set of acoustic equations: the continuity and momentum rates as pair equations,
@@ -68,5 +70,16 @@ pub trait AcousticEquations<T: Real, const D: usize>:
     /// and the simulation builder then refuses a periodic box.
     fn supports_periodic(&self) -> bool {
         true
+    }
+
+    /// Checks the equations against the scene they will run on: the particles, the
+    /// support radius (m) of the kernel actually used and the time step `dt` (s). The
+    /// simulation builder calls it with the final kernel and time step; the default
+    /// accepts every scene. [`MirrorWalls`](crate::MirrorWalls) refuses particles within
+    /// the support of two walls that are not perpendicular, [`Sponge`](crate::Sponge) a
+    /// `dt` above `1 / sigma_max`.
+    fn check_scene(&self, particles: &Particles<T, D>, support: T, dt: T) -> Result<()> {
+        let _ = (particles, support, dt);
+        Ok(())
     }
 }

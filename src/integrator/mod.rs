@@ -80,6 +80,12 @@ pub trait AcousticSystem<T: Real, const D: usize> {
 /// reads may lag until the system brings them up to date, see
 /// [`AcousticSystem::drive_interacting`]).
 ///
+/// A step must move the particles when the system [`advects`](AcousticSystem::advects)
+/// (the paper's linearisation does): call [`drift`](AcousticSystem::drift), or move
+/// them through [`particles_mut`](AcousticSystem::particles_mut) and call
+/// [`positions_changed`](AcousticSystem::positions_changed). A [`Simulation`](crate::Simulation)
+/// whose integrator forgets stops with [`Error::IntegratorIgnoresAdvection`](crate::Error::IntegratorIgnoresAdvection).
+///
 /// # Example: forward Euler, as a user-defined integrator
 ///
 /// ```
@@ -96,6 +102,10 @@ pub trait AcousticSystem<T: Real, const D: usize> {
 ///         self.u_rate.resize(n, [0.0]);
 ///         system.drive(t);
 ///         let pairs = system.density_rate(&mut self.drho_rate) + system.velocity_rate(&mut self.u_rate);
+///         // Positions first, with the velocity at t: x += dt u (driven particles too).
+///         if system.advects() {
+///             system.drift(dt);
+///         }
 ///         let fields = system.particles_mut().fields_mut();
 ///         for i in 0..n {
 ///             if fields.role[i] == Role::Fluid {

@@ -12,7 +12,13 @@
 //! - symmetry and gradient antisymmetry: $W(\mathbf x) = W(-\mathbf x)$ and
 //!   $\nabla W(\mathbf x_{ij}) = -\nabla W(\mathbf x_{ji})$;
 //! - the derivative: `dw_dr` against a central finite difference of `value`;
-//! - the gradient: zero at $r = 0$, parallel to $\mathbf x_{ij}$ with magnitude $|dW/dr|$.
+//! - the gradient: zero at $r = 0$, parallel to $\mathbf x_{ij}$ with magnitude $|dW/dr|$;
+//! - finiteness: a finite positive support radius, finite values and derivatives
+//!   everywhere (NaN or infinity inside the support is a violation);
+//! - continuity at the support edge: $W$ and $dW/dr$ tend to zero as $r \to R^-$.
+//!
+//! [`check_all`] always runs the checks at its own sample points (every distance
+//! from 0 to beyond the support, along an oblique direction), and at the caller's.
 
 use super::Kernel;
 use crate::scalar::{norm_squared, Real};
@@ -66,6 +72,27 @@ pub enum KernelViolation {
         analytic: f64,
         /// Central difference of `value`.
         finite_difference: f64,
+    },
+    /// The support radius is not finite and positive, or a value or derivative is NaN or
+    /// infinite.
+    #[error("non-finite or invalid {what} at r = {r}: {value}")]
+    NonFinite {
+        /// What is not finite: `support radius`, `W` or `dW/dr`.
+        what: &'static str,
+        /// Distance (m).
+        r: f64,
+        /// The value found.
+        value: f64,
+    },
+    /// `W` or `dW/dr` does not tend to zero at the edge of the support.
+    #[error("discontinuous at the support edge {support}: W = {value}, dW/dr = {derivative} just inside")]
+    Discontinuous {
+        /// Support radius (m).
+        support: f64,
+        /// `W` just inside the support.
+        value: f64,
+        /// `dW/dr` just inside the support.
+        derivative: f64,
     },
     /// The gradient is not `xij / r * dW/dr` (or not zero at `r = 0`).
     #[error("gradient at r = {r} differs from xij/r dW/dr by {difference}")]
@@ -141,7 +168,21 @@ fn tolerances<T: Real>() -> (f64, f64) {
     (eps.sqrt().min(1e-9).max(eps * 64.0), eps * 64.0)
 }
 
-/// Runs every check at the given points (offsets `xij`, m), with smoothing length `h` (m).
+/// Offsets at which [`check_all`] always checks a kernel of support `support`: 97
+/// distances from 0 to 1.2 times the support (none on the support radius itself), along
+/// a fixed oblique direction.
+fn sample_points<T: Real, const D: usize>(support: T) -> impl Iterator<Item = [T; D]> {
+    // A direction with unequal components, so that gradient components differ.
+    let direction: [f64; D] = core::array::from_fn(|k| 1.0 + 0.37 * k as f64);
+    let norm = direction.iter().map(|c| c * c).sum::<f64>().sqrt();
+    (0..97).map(move |k| {
+        let r = support.as_f64() * 1.2 * (k as f64 + 0.31) / 97.0;
+        core::array::from_fn(|c| T::of(r * direction[c] / norm))
+    })
+}
+
+/// Runs every check at built-in sample points and at the given points (offsets `xij`,
+/// m), with smoothing length `h` (m).
 ///
 /// Points may lie inside or outside the support. Returns the first violation found.
 pub fn check_all<T: Real, const D: usize, K: Kernel<T, D>>(
@@ -149,6 +190,34 @@ pub fn check_all<T: Real, const D: usize, K: Kernel<T, D>>(
     h: T,
     points: &[[T; D]],
 ) -> Result<(), KernelViolation> {
+    let support = kernel.support_radius(h);
+    if !(support.is_finite() && support > T::zero()) {
+        return Err(KernelViolation::NonFinite {
+            what: "support radius",
+            r: f64::NAN,
+            value: support.as_f64(),
+        });
+    }
+    let w0 = kernel.value(T::zero(), h);
+    if !w0.is_finite() {
+        return Err(KernelViolation::NonFinite {
+            what: "W",
+            r: 0.0,
+            value: w0.as_f64(),
+        });
+    }
+    for xij in sample_points::<T, D>(support).chain(points.iter().copied()) {
+        let r = norm_squared(&xij).sqrt();
+        for (what, value) in [("W", kernel.value(r, h)), ("dW/dr", kernel.dw_dr(r, h))] {
+            if !value.is_finite() {
+                return Err(KernelViolation::NonFinite {
+                    what,
+                    r: r.as_f64(),
+                    value: value.as_f64(),
+                });
+            }
+        }
+    }
     let (tol_norm, tol_point) = tolerances::<T>();
     let integral = normalisation(kernel, h).as_f64();
     if (integral - 1.0).abs() > tol_norm {
@@ -157,7 +226,6 @@ pub fn check_all<T: Real, const D: usize, K: Kernel<T, D>>(
             tolerance: tol_norm,
         });
     }
-    let support = kernel.support_radius(h);
     // The kernel's scale: W(0) bounds W, and W(0)/h bounds dW/dr for the usual kernels.
     let w_scale = kernel
         .value(T::zero(), h)
@@ -179,8 +247,21 @@ pub fn check_all<T: Real, const D: usize, K: Kernel<T, D>>(
     for &r in &[support, support * T::of(1.000_001), support * T::of(1.5)] {
         support_holds(kernel, h, r, support)?;
     }
+    // Just inside the edge: a smooth kernel is within a small power of the distance to
+    // the edge of zero (the cubic spline, the 1e-4 below: 1e-12 of its scale in W, 1e-8
+    // in dW/dr); a kernel cut off at R is of order its scale there.
+    let inside = support * (T::one() - T::of(1e-4));
+    let (value, derivative) = (kernel.value(inside, h), kernel.dw_dr(inside, h));
+    if value.abs().as_f64() > 1e-3 * w_scale || derivative.abs().as_f64() > 1e-3 * dw_scale {
+        return Err(KernelViolation::Discontinuous {
+            support: support.as_f64(),
+            value: value.as_f64(),
+            derivative: derivative.as_f64(),
+        });
+    }
 
-    for xij in points {
+    for xij in sample_points::<T, D>(support).chain(points.iter().copied()) {
+        let xij = &xij;
         let r = norm_squared(xij).sqrt();
         let value = kernel.value(r, h);
         if value < T::zero() {

@@ -49,23 +49,27 @@ pub(crate) fn powi_d<T: Real, const D: usize>(h: T) -> T {
 /// ```
 /// use sph_acoustics::{Kernel, Real, kernel::checks};
 ///
-/// /// The 1D "hat" kernel W = (1 - |q|/2) / (2h) for q = r/h < 2: a toy, but a valid kernel.
-/// struct Hat;
+/// /// The 1D kernel W = 3 (2 - q)^2 / (16 h) for q = r/h < 2: a toy, but a valid kernel
+/// /// (normalised, zero with its derivative at the edge of its support).
+/// struct Bell;
 ///
-/// impl<T: Real> Kernel<T, 1> for Hat {
+/// impl<T: Real> Kernel<T, 1> for Bell {
 ///     fn support_radius(&self, h: T) -> T { T::of(2.0) * h }
 ///     fn value(&self, r: T, h: T) -> T {
 ///         let q = r / h;
-///         if q < T::of(2.0) { (T::one() - q / T::of(2.0)) / (T::of(2.0) * h) } else { T::zero() }
+///         if q < T::of(2.0) { T::of(3.0 / 16.0) * (T::of(2.0) - q).powi(2) / h } else { T::zero() }
 ///     }
 ///     fn dw_dr(&self, r: T, h: T) -> T {
-///         if r / h < T::of(2.0) && r > T::zero() { -T::one() / (T::of(4.0) * h * h) } else { T::zero() }
+///         let q = r / h;
+///         if q < T::of(2.0) && r > T::zero() { -T::of(3.0 / 8.0) * (T::of(2.0) - q) / (h * h) } else { T::zero() }
 ///     }
 /// }
 ///
 /// let h = 0.1_f64;
-/// assert!((checks::normalisation::<f64, 1, _>(&Hat, h) - 1.0).abs() < 1e-9);
-/// assert!(checks::check_all::<f64, 1, _>(&Hat, h, &[[0.05], [0.13]]).is_ok());
+/// assert!((checks::normalisation::<f64, 1, _>(&Bell, h) - 1.0).abs() < 1e-9);
+/// // Built-in sample points, plus any the caller adds.
+/// assert!(checks::check_all::<f64, 1, _>(&Bell, h, &[]).is_ok());
+/// assert!(checks::check_all::<f64, 1, _>(&Bell, h, &[[0.05], [0.13]]).is_ok());
 /// ```
 pub trait Kernel<T: Real, const D: usize>: Sync {
     /// Radius beyond which the kernel is zero (m), for example `2h` for the cubic spline.

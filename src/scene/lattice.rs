@@ -6,7 +6,7 @@ use crate::boundary::{MirrorWalls, Sponge, SpongeLayer, Wall};
 use crate::equations::AcousticEquations;
 use crate::error::{positive, Error, Result};
 use crate::integrator::LeapFrog;
-use crate::kernel::{CubicSpline, Kernel};
+use crate::kernel::CubicSpline;
 use crate::neighbor::{AllPairs, Domain, Open, PeriodicBox};
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
@@ -613,58 +613,24 @@ impl<T: Real, const D: usize, E, B> SceneParts<T, D, E, B> {
     }
 
     /// Checks the parts against the kernel support `support` (m) and the time step `dt`
-    /// (s): no fluid particle within `support` of two walls that are not perpendicular
-    /// (a thin gap or an oblique corner, where the mirror images, corner images
-    /// included, do not complete the support), and
+    /// (s), as the simulation builder does with the kernel it is given
+    /// ([`AcousticEquations::check_scene`]): no fluid particle within `support` of two
+    /// walls that are not perpendicular (a thin gap or an oblique corner, where the
+    /// mirror images, corner images included, do not complete the support), and
     /// `sigma_max dt <= 1` for every sponge layer (the explicit damping's limit).
-    pub fn check(&self, support: T, dt: T) -> Result<()> {
+    pub fn check(&self, support: T, dt: T) -> Result<()>
+    where
+        E: AcousticEquations<T, D>,
+    {
         positive("support", support.as_f64())?;
         positive("dt", dt.as_f64())?;
-        if self.walls.len() >= 2 {
-            let (x, role) = (self.particles.x(), self.particles.role());
-            for (i, xi) in x.iter().enumerate() {
-                if role[i] != Role::Fluid {
-                    continue;
-                }
-                let near: Vec<&Wall<T, D>> = self
-                    .walls
-                    .iter()
-                    .filter(|w| w.signed_distance(xi) < support)
-                    .collect();
-                // Perpendicular walls meet at corners, whose images MirrorWalls adds;
-                // any other pair (a thin gap, an oblique corner) would need more.
-                let covered = near.iter().enumerate().all(|(a, wa)| {
-                    near[a + 1..]
-                        .iter()
-                        .all(|wb| crate::boundary::mirror_walls::perpendicular(wa, wb))
-                });
-                if !covered {
-                    return Err(Error::InvalidParameter {
-                        name: "walls",
-                        value: support.as_f64(),
-                        reason: "a particle lies within the kernel support (value) of two \
-                                 walls that are not perpendicular: thin gaps and oblique \
-                                 corners need images of images, which MirrorWalls does not add",
-                    });
-                }
-            }
-        }
-        for layer in &self.layers {
-            let limit = 1.0 / layer.sigma_max().as_f64();
-            if dt.as_f64() > limit {
-                return Err(Error::TimeStepAboveLimit {
-                    dt: dt.as_f64(),
-                    limit,
-                });
-            }
-        }
-        Ok(())
+        self.equations.check_scene(&self.particles, support, dt)
     }
 
     /// A [`SimulationBuilder`] for these parts, with `source`, smoothing length `h` (m)
-    /// and time step `dt` (s), the default kernel, search and integrator, after
-    /// [`check`](Self::check) with the [`CubicSpline`]'s support `2 h` (call `check`
-    /// yourself for a wider kernel).
+    /// and time step `dt` (s), and the default kernel, search and integrator. Its
+    /// `build` runs [`check`](Self::check) with the support of the kernel it ends up
+    /// with (a wider kernel swapped in with `.kernel(..)` is checked as itself).
     #[allow(clippy::type_complexity)]
     pub fn into_builder<S>(
         self,
@@ -676,7 +642,6 @@ impl<T: Real, const D: usize, E, B> SceneParts<T, D, E, B> {
         B: Domain<T, D>,
     {
         positive("h", h.as_f64())?;
-        self.check(Kernel::<T, D>::support_radius(&CubicSpline, h), dt)?;
         Ok(
             SimulationBuilder::new(self.particles, self.equations, source, h, dt)
                 .domain(self.domain),

@@ -14,13 +14,15 @@ use crate::source::PlaneWave;
 use crate::stability::{GrowthBudget, Resolution, StabilityCheck, Warning};
 use crate::trim::Trim;
 
-/// The pipe with the default parts (cubic spline, all-pair search, leap-frog).
+/// The pipe's simulation: [`Simulation`] in 1D with the pipe's [`PlaneWave`] source,
+/// its parameters in [`Simulation`]'s order (kernel, search, equations, integrator),
+/// each defaulting to the paper's part.
 pub type PipeSimulation<
     T,
     K = CubicSpline,
     N = AllPairs,
-    I = LeapFrog<T, 1>,
     E = LinearAcoustics<T>,
+    I = LeapFrog<T, 1>,
 > = Simulation<T, 1, K, N, E, I, PlaneWave<T, 1>>;
 
 /// The paper's pipe problem (section 3 and Table 1).
@@ -305,7 +307,7 @@ impl Pipe1d {
         kernel: K,
         search: N,
         integrator: I,
-    ) -> Result<PipeSimulation<T, K, N, I>>
+    ) -> Result<PipeSimulation<T, K, N, LinearAcoustics<T>, I>>
     where
         T: Real,
         K: Kernel<T, 1>,
@@ -329,7 +331,7 @@ impl Pipe1d {
         search: N,
         integrator: I,
         check: StabilityCheck,
-    ) -> Result<PipeSimulation<T, K, N, I>>
+    ) -> Result<PipeSimulation<T, K, N, LinearAcoustics<T>, I>>
     where
         T: Real,
         K: Kernel<T, 1>,
@@ -350,7 +352,7 @@ impl Pipe1d {
         search: N,
         equations: E,
         integrator: I,
-    ) -> Result<PipeSimulation<T, K, N, I, E>>
+    ) -> Result<PipeSimulation<T, K, N, E, I>>
     where
         T: Real,
         K: Kernel<T, 1>,
@@ -370,7 +372,7 @@ impl Pipe1d {
         equations: E,
         integrator: I,
         check: StabilityCheck,
-    ) -> Result<PipeSimulation<T, K, N, I, E>>
+    ) -> Result<PipeSimulation<T, K, N, E, I>>
     where
         T: Real,
         K: Kernel<T, 1>,
@@ -405,7 +407,7 @@ impl Pipe1d {
     /// time, over the fluid particles of the whole pipe, as listed by
     /// [`pressure_profile`](Self::pressure_profile) (trimmed ones at rest): the reached
     /// region is `x <= x_source_end + c0 t`.
-    pub fn errors<T, K, N, I, E>(&self, sim: &PipeSimulation<T, K, N, I, E>) -> ErrorNorms
+    pub fn errors<T, K, N, I, E>(&self, sim: &PipeSimulation<T, K, N, E, I>) -> ErrorNorms
     where
         T: Real,
         K: Kernel<T, 1>,
@@ -430,7 +432,7 @@ impl Pipe1d {
     /// A simulation whose indices do not fit this pipe's lattice is listed as it is.
     pub fn pressure_profile<T, K, N, I, E>(
         &self,
-        sim: &PipeSimulation<T, K, N, I, E>,
+        sim: &PipeSimulation<T, K, N, E, I>,
     ) -> Vec<[f64; 3]>
     where
         T: Real,

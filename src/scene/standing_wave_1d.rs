@@ -153,11 +153,7 @@ impl StandingWave1d {
                 .sum::<f64>()
         };
         let a0 = modal(sim.particles().drho());
-        observe(&StepView {
-            step: 0,
-            t: sim.t(),
-            particles: sim.particles(),
-        });
+        sim.view(|view| observe(view));
         let (mut t, mut mode) = (vec![0.0], vec![1.0]);
         let stats = sim.run_with(T::of(self.periods / f_exact), |view| {
             t.push(view.t.as_f64());
