@@ -2,7 +2,7 @@
 
 use super::gradients::with_gradients;
 use super::pair_equation::{Continuity, Momentum, PairEquation, ParticleState, RowContext};
-use super::scatter::{pair_loop, use_parallel};
+use super::scatter::{pair_loop, use_parallel, Cell};
 use crate::equations::AcousticEquations;
 use crate::kernel::Kernel;
 use crate::neighbor::{NeighborList, PairList};
@@ -82,11 +82,13 @@ const CHUNK: usize = 4096;
 /// # Ok::<(), sph_acoustics::Error>(())
 /// ```
 pub struct PairEngine<T: Real, const D: usize, E: AcousticEquations<T, D>> {
-    density_values: Vec<<E as PairEquation<T, D, Continuity>>::Values>,
-    density_sums: Vec<<E as PairEquation<T, D, Continuity>>::Sum>,
-    velocity_values: Vec<<E as PairEquation<T, D, Momentum>>::Values>,
-    velocity_sums: Vec<<E as PairEquation<T, D, Momentum>>::Sum>,
+    density: Vec<CellOf<T, D, Continuity, E>>,
+    velocity: Vec<CellOf<T, D, Momentum, E>>,
 }
+
+/// The per-particle entry of rate `R` of equation `P`: its values and its row's sum.
+type CellOf<T, const D: usize, R, P> =
+    Cell<<P as PairEquation<T, D, R>>::Values, <P as PairEquation<T, D, R>>::Sum>;
 
 impl<T: Real, const D: usize, E: AcousticEquations<T, D>> Default for PairEngine<T, D, E> {
     fn default() -> Self {
@@ -104,10 +106,7 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> Clone for PairEngine<T
 impl<T: Real, const D: usize, E: AcousticEquations<T, D>> core::fmt::Debug for PairEngine<T, D, E> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("PairEngine")
-            .field(
-                "particles",
-                &self.density_values.len().max(self.velocity_values.len()),
-            )
+            .field("particles", &self.density.len().max(self.velocity.len()))
             .finish()
     }
 }
@@ -116,10 +115,8 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
     /// An engine with empty buffers.
     pub fn new() -> Self {
         Self {
-            density_values: Vec::new(),
-            density_sums: Vec::new(),
-            velocity_values: Vec::new(),
-            velocity_sums: Vec::new(),
+            density: Vec::new(),
+            velocity: Vec::new(),
         }
     }
 
@@ -141,8 +138,7 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
             equations,
             context,
             particles,
-            &mut self.density_values,
-            &mut self.density_sums,
+            &mut self.density,
             out,
             T::zero(),
             |rate| if rate.abs() >= tiny { rate } else { T::zero() },
@@ -166,8 +162,7 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
             equations,
             context,
             particles,
-            &mut self.velocity_values,
-            &mut self.velocity_sums,
+            &mut self.velocity,
             out,
             [T::zero(); D],
             |mut rate| {
@@ -202,8 +197,7 @@ fn evaluate<T, const D: usize, R, P, K>(
     equation: &P,
     context: &PairContext<'_, T, D, K>,
     particles: &Particles<T, D>,
-    values: &mut Vec<P::Values>,
-    sums: &mut Vec<P::Sum>,
+    cells: &mut Vec<Cell<P::Values, P::Sum>>,
     out: &mut [P::Rate],
     zero: P::Rate,
     flush: impl Fn(P::Rate) -> P::Rate + Sync,
@@ -233,45 +227,41 @@ where
     };
     let in_parallel = use_parallel(pairs.pair_count());
 
-    // 1. The values every pair reads: one map over zipped slices (no bounds checks).
+    // 1. The values every pair reads, and empty sums: one map over zipped slices.
+    let empty = equation.empty_sum();
     let initialize = |r: core::ops::Range<usize>| {
         x[r.clone()]
             .iter()
             .zip(&u[r.clone()])
             .zip(&drho[r.clone()])
             .zip(&mass[r])
-            .map(|(((x, u), drho), mass)| equation.initialize(&state(x, u, drho, mass)))
+            .map(|(((x, u), drho), mass)| Cell {
+                values: equation.initialize(&state(x, u, drho, mass)),
+                sum: empty,
+            })
     };
-    values.clear();
+    cells.clear();
     #[cfg(feature = "parallel")]
     if in_parallel {
         use rayon::prelude::*;
-        values.resize(
-            n,
-            equation.initialize(&state(&x[0], &u[0], &drho[0], &mass[0])),
-        );
-        values
+        cells.resize(n, initialize(0..1).next().expect("n > 0 in parallel"));
+        cells
             .par_chunks_mut(CHUNK)
             .enumerate()
             .for_each(|(c, chunk)| {
                 let r = c * CHUNK..(c * CHUNK + chunk.len());
-                for (v, value) in chunk.iter_mut().zip(initialize(r)) {
-                    *v = value;
+                for (cell, value) in chunk.iter_mut().zip(initialize(r)) {
+                    *cell = value;
                 }
             });
     }
     if !in_parallel {
-        values.extend(initialize(0..n));
+        cells.extend(initialize(0..n));
     }
-    let values = &values[..];
 
     // 2. The pair loop.
-    if sums.len() != n {
-        sums.clear();
-        sums.resize(n, equation.empty_sum());
-    }
     // SAFETY: `PairList::build` keeps every index below `pairs.len() == n`, the length of
-    // `x`, `values` and `sums`, and its parallel blocks' reach below `block_rows`.
+    // `x` and `cells`, and its parallel blocks' reach below `block_rows`.
     with_gradients!(pairs, context.kernel, context.h, x, g => unsafe {
         pair_loop::<T, D, R, P, _>(
             equation,
@@ -279,11 +269,10 @@ where
             pairs.offsets(),
             pairs.indices(),
             block_rows(pairs),
-            values,
-            sums,
+            cells,
         )
     });
-    let sums = &sums[..];
+    let cells = &cells[..];
 
     // 3. The finish of every fluid row, image terms first.
     let images = RowContext {
@@ -298,18 +287,17 @@ where
         let mut count = 0;
         let rows = out
             .iter_mut()
-            .zip(&sums[r.clone()])
-            .zip(&values[r.clone()])
+            .zip(&cells[r.clone()])
             .zip(&role[r.clone()])
             .zip(&x[r.clone()])
             .zip(&u[r.clone()])
             .zip(&drho[r.clone()])
             .zip(&mass[r]);
-        for (k, (((((((out_k, sum), value), role), x), u), drho), mass)) in (k0..).zip(rows) {
+        for (k, ((((((out_k, cell), role), x), u), drho), mass)) in (k0..).zip(rows) {
             *out_k = if *role == Role::Fluid {
-                let mut sum = *sum;
+                let mut sum = cell.sum;
                 if equation.has_images() {
-                    count += equation.add_images(&images, k, value, &mut sum);
+                    count += equation.add_images(&images, k, &cell.values, &mut sum);
                 }
                 flush(equation.finish(&state(x, u, drho, mass), sum))
             } else {

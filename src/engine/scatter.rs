@@ -7,11 +7,11 @@ use super::gradients::{prefetch_line, Gradients, Scratch, PREFETCH_PAIRS};
 use super::pair_equation::{Pair, PairEquation};
 use crate::scalar::Real;
 
-/// The walk over the rows `rows` that both scatters share, into a window: `out[0]` is
-/// row `rows.start`, so row `k` is `out[k - rows.start]`. For each non-empty row `i` it
-/// takes the row's own values from `row(i)`, starts the row's sum from row `i`'s entry,
-/// calls `pair(entry of row j, &values, &mut sum, i, j, grad)` for each of its pairs in
-/// order, and writes the sum back. Stored gradients
+/// The walk over the rows `rows` of the pair loop, into a window: `out[0]` is row
+/// `rows.start`, so row `k` is `out[k - rows.start]`. For each non-empty row `i` it
+/// starts the row's running entry from row `i`'s entry, takes the row's own values from
+/// `row(entry)`, calls `pair(entry of row j, &values, &mut running entry, i, j, grad)`
+/// for each of its pairs in order, and writes the entry back. Stored gradients
 /// (`BLOCK == usize::MAX`) are formed pair by pair in one flat loop (measured faster than
 /// the blocked walk with a single block: Table 1 0.19 s against 0.21 s); evaluated ones
 /// a block at a time.
@@ -28,7 +28,7 @@ pub(crate) unsafe fn scatter_rows<T, const D: usize, G, V, R>(
     indices: &[u32],
     rows: Range<usize>,
     out: &mut [V],
-    row: impl Fn(usize) -> R,
+    row: impl Fn(&V) -> R,
     pair: impl Fn(&mut V, &R, &mut V, usize, usize, &[T; D]),
 ) where
     T: Real,
@@ -65,8 +65,8 @@ pub(crate) unsafe fn scatter_rows<T, const D: usize, G, V, R>(
                     ahead += 16;
                 }
             }
-            let values = row(i);
             let mut sum = unsafe { *out_row(i) };
+            let values = row(&sum);
             while e < end {
                 let j = unsafe { *indices.get_unchecked(e) as usize };
                 let grad = unsafe { g.pair(e, i, j) };
@@ -85,8 +85,8 @@ pub(crate) unsafe fn scatter_rows<T, const D: usize, G, V, R>(
         if e == end {
             continue;
         }
-        let values = row(i);
         let mut sum = unsafe { *out_row(i) };
+        let values = row(&sum);
         while e < end {
             if e == e1 {
                 e0 = e;
@@ -111,21 +111,29 @@ pub(crate) unsafe fn scatter_rows<T, const D: usize, G, V, R>(
     }
 }
 
-/// Rows `rows` of `equation`'s pair loop into the window `sums` (`sums[0]` is row
+/// One particle's entry of a rate evaluation: the values its partners read and the sum
+/// of its row, side by side, so that a pair reads its partner's values and updates its
+/// partner's sum at one address (one index computation, one cache line).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cell<V, S> {
+    pub(crate) values: V,
+    pub(crate) sum: S,
+}
+
+/// Rows `rows` of `equation`'s pair loop into the window `cells` (`cells[0]` is row
 /// `rows.start`): for every pair `(i, j)` of those rows, `equation.pair` adds its terms
-/// to row `i`'s running sum and to `sums[j]`.
+/// to row `i`'s running sum and to `cells[j].sum`, reading `cells[j].values`.
 ///
 /// # Safety
-/// As [`scatter_rows`], with `values` holding an entry for every index of the list.
+/// As [`scatter_rows`].
 #[inline(always)]
 unsafe fn scatter<T, const D: usize, R, P, G>(
     equation: &P,
     g: &G,
     offsets: &[usize],
     indices: &[u32],
-    values: &[P::Values],
     rows: Range<usize>,
-    sums: &mut [P::Sum],
+    cells: &mut [Cell<P::Values, P::Sum>],
 ) where
     T: Real,
     P: PairEquation<T, D, R>,
@@ -138,14 +146,15 @@ unsafe fn scatter<T, const D: usize, R, P, G>(
             offsets,
             indices,
             rows,
-            sums,
-            |i| *values.get_unchecked(i),
-            |sum_j, a, sum_i, i, j, grad| {
+            cells,
+            |cell: &Cell<P::Values, P::Sum>| cell.values,
+            |cell_j, a, cell_i, i, j, grad| {
                 let pair = Pair {
                     xij: g.xij(i, j),
                     grad: *grad,
                 };
-                equation.pair(&pair, a, values.get_unchecked(j), sum_i, sum_j);
+                let Cell { values, sum } = cell_j;
+                equation.pair(&pair, a, values, &mut cell_i.sum, sum);
             },
         )
     }
@@ -163,52 +172,46 @@ target_copies! {
         g: &G,
         offsets: &[usize],
         indices: &[u32],
-        values: &[P::Values],
         rows: Range<usize>,
-        sums: &mut [P::Sum],
+        cells: &mut [Cell<P::Values, P::Sum>],
     ) where [] if G::AVX2 => scatter
 }
 
-/// The pair loop over every row of the list into `sums` (one entry per particle, filled
-/// here), serially, or in parallel blocks with the `parallel` feature when the list is
-/// long ([`use_parallel`]).
+/// The pair loop over every row of the list into `cells` (one per particle, with their
+/// values set and their sums empty), serially, or in parallel blocks with the
+/// `parallel` feature when the list is long ([`use_parallel`]).
 ///
 /// # Safety
-/// `offsets` and `indices` are a pair list's (every index below `values.len() ==
-/// sums.len()`, the number of positions of `g`); with the parallel blocks, its pairs
-/// reach at most `block_rows` rows ahead.
+/// `offsets` and `indices` are a pair list's (every index below `cells.len()`, the
+/// number of positions of `g`); with the parallel blocks, its pairs reach at most
+/// `block_rows` rows ahead.
 pub(crate) unsafe fn pair_loop<T, const D: usize, R, P, G>(
     equation: &P,
     g: &G,
     offsets: &[usize],
     indices: &[u32],
     block_rows: usize,
-    values: &[P::Values],
-    sums: &mut [P::Sum],
+    cells: &mut [Cell<P::Values, P::Sum>],
 ) where
     T: Real,
     P: PairEquation<T, D, R>,
     G: Gradients<T, D>,
 {
-    let n = sums.len();
-    let zero = equation.empty_sum();
+    let n = cells.len();
     #[cfg(feature = "parallel")]
     if use_parallel(indices.len()) {
-        parallel::even_then_odd(sums, block_rows, zero, |rows, window| {
+        parallel::even_then_odd(cells, block_rows, |rows, window| {
             // SAFETY: as this function's contract: a pair `(i, j)` of a block's rows has
             // `j - i < block_rows`, so `j` lies in the window of two blocks.
             unsafe {
-                scatter_dispatch::<T, D, R, P, G>(
-                    equation, g, offsets, indices, values, rows, window,
-                )
+                scatter_dispatch::<T, D, R, P, G>(equation, g, offsets, indices, rows, window)
             }
         });
         return;
     }
     let _ = block_rows;
-    sums.fill(zero);
     // SAFETY: as this function's contract; the window is every row.
-    unsafe { scatter_dispatch::<T, D, R, P, G>(equation, g, offsets, indices, values, 0..n, sums) }
+    unsafe { scatter_dispatch::<T, D, R, P, G>(equation, g, offsets, indices, 0..n, cells) }
 }
 
 #[cfg(all(test, feature = "parallel"))]
@@ -253,12 +256,10 @@ mod parallel {
 
     /// Runs `scatter(rows, window)` on every block of `b` rows of `out`, even blocks
     /// first, then odd ones; `window` is `out` from the block's first row on, two
-    /// blocks long (shorter at the end). An even block zeroes its window first (no
-    /// earlier block writes there). Two parallel regions in all.
+    /// blocks long (shorter at the end). Two parallel regions in all.
     pub(super) fn even_then_odd<V: Send + Sync + Copy>(
         out: &mut [V],
         b: usize,
-        zero: V,
         scatter: impl Fn(core::ops::Range<usize>, &mut [V]) + Sync,
     ) {
         let n = out.len();
@@ -266,7 +267,6 @@ mod parallel {
             .enumerate()
             .for_each(|(c, window)| {
                 let r0 = 2 * c * b;
-                window.fill(zero);
                 scatter(r0..(r0 + b).min(n), window);
             });
         let first = b.min(n);

@@ -2,7 +2,7 @@
 //! gradients, the prefetching walk, and thread-count independence.
 
 use super::gradients::StoredGradients;
-use super::scatter::scatter_dispatch;
+use super::scatter::{scatter_dispatch, Cell};
 use super::*;
 use crate::equations::{LinearAcoustics, Linearisation};
 use crate::kernel::{CubicSpline, Kernel};
@@ -32,10 +32,16 @@ fn prefetching_walk_gives_bitwise_the_same_rates() {
             mass: particles.mass()[k],
         };
         let continuity: Vec<_> = (0..n)
-            .map(|k| PairEquation::<f64, D, Continuity>::initialize(&eq, &state(k)))
+            .map(|k| Cell {
+                values: PairEquation::<f64, D, Continuity>::initialize(&eq, &state(k)),
+                sum: 0.0,
+            })
             .collect();
         let momentum: Vec<_> = (0..n)
-            .map(|k| PairEquation::<f64, D, Momentum>::initialize(&eq, &state(k)))
+            .map(|k| Cell {
+                values: PairEquation::<f64, D, Momentum>::initialize(&eq, &state(k)),
+                sum: [0.0; D],
+            })
             .collect();
         let rates = |prefetch: bool| {
             let g = StoredGradients {
@@ -46,7 +52,7 @@ fn prefetching_walk_gives_bitwise_the_same_rates() {
                 firsts: pairs.firsts(),
                 indices: pairs.indices(),
             };
-            let (mut density, mut velocity) = (vec![0.0_f64; n], vec![[0.0_f64; D]; n]);
+            let (mut density, mut velocity) = (continuity.clone(), momentum.clone());
             // SAFETY: the list was built for these `n` particles.
             unsafe {
                 scatter_dispatch::<f64, D, Continuity, _, _>(
@@ -54,7 +60,6 @@ fn prefetching_walk_gives_bitwise_the_same_rates() {
                     &g,
                     pairs.offsets(),
                     pairs.indices(),
-                    &continuity,
                     0..n,
                     &mut density,
                 );
@@ -63,17 +68,17 @@ fn prefetching_walk_gives_bitwise_the_same_rates() {
                     &g,
                     pairs.offsets(),
                     pairs.indices(),
-                    &momentum,
                     0..n,
                     &mut velocity,
                 );
             }
             let bits: Vec<u64> = density
                 .iter()
-                .chain(velocity.iter().flatten())
+                .map(|c| c.sum)
+                .chain(velocity.iter().flat_map(|c| c.sum))
                 .map(|v| v.to_bits())
                 .collect();
-            assert!(density.iter().any(|&v| v != 0.0));
+            assert!(density.iter().any(|c| c.sum != 0.0));
             bits
         };
         assert_eq!(rates(true), rates(false));
