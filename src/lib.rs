@@ -30,8 +30,8 @@
 //! ([`scene::PulseReflection1d`], [`scene::StandingWave1d`], [`scene::Interference1d`])
 //! are described in `docs/scenes.md`.
 //!
-//! [`scene::LatticeScene`] builds scenes in 1D, 2D or 3D on a lattice from
-//! [`scene::Region`]s. With the `vtk` feature, `vtk::write_vtk` and `vtk::VtkSeries`
+//! [`LatticeScene`] ([`lattice`]) builds scenes in 1D, 2D or 3D on a lattice from
+//! [`Region`]s. With the `vtk` feature, `vtk::write_vtk` and `vtk::VtkSeries`
 //! write particle snapshots that ParaView opens.
 //!
 //! [`stability`] knows each scheme's time-step limit: the builder refuses a `dt` above it
@@ -65,24 +65,20 @@ mod simd;
 
 pub mod analytic;
 pub mod boundary;
-pub mod cylindrical_wave;
 pub mod engine;
 pub mod equations;
 pub mod error;
 pub mod integrator;
 pub mod kernel;
+pub mod lattice;
 pub mod metrics;
 pub mod neighbor;
 pub mod particles;
 pub mod probe;
-pub mod pulse;
-pub mod ramped_tone;
 pub mod scalar;
 pub mod scene;
 pub mod simulation;
 pub mod source;
-pub mod spherical_wave;
-pub mod split_source;
 pub mod stability;
 pub mod trim;
 #[cfg(feature = "vtk")]
@@ -90,7 +86,6 @@ pub mod vtk;
 
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
-pub use cylindrical_wave::CylindricalWave;
 pub use engine::{
     evaluate_rates, Continuity, Momentum, Pair, PairContext, PairEngine, PairEquation,
     ParticleState, RowContext,
@@ -101,6 +96,7 @@ pub use equations::{
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
 pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
+pub use lattice::{LatticeScene, Region, SceneParts};
 pub use metrics::ErrorNorms;
 pub use neighbor::{permuted, spatial_order, GradientStorage, AUTO_STORED_MAX_BYTES};
 pub use neighbor::{
@@ -108,15 +104,14 @@ pub use neighbor::{
 };
 pub use particles::{FieldsMut, Particles, Role};
 pub use probe::Probes;
-pub use pulse::GaussianPulse;
-pub use ramped_tone::RampedTone;
 pub use scalar::Real;
-pub use scene::{LatticeScene, Pipe1d, PipeSimulation, Region, SceneParts};
+pub use scene::{Pipe1d, PipeSimulation};
 pub use scene::{PlaneWave2d, WallReflection2d};
 pub use simulation::{LatticeSimulation, RunStats, Simulation, SimulationBuilder, StepView};
-pub use source::{NoSource, PlaneWave, Source};
-pub use spherical_wave::SphericalWave;
-pub use split_source::SplitSource;
+pub use source::{
+    CylindricalWave, GaussianPulse, NoSource, PlaneWave, RampedTone, Source, SphericalWave,
+    SplitSource,
+};
 pub use stability::{GrowthBudget, StabilityCheck, StabilityLimit, Warning};
 pub use trim::Trim;
 

@@ -2,7 +2,8 @@
 //! in 1D, 2D and 3D; its validation; that a scene without boundaries is exactly the
 //! plain equations; and that it reproduces a hand-built 1D scene bitwise.
 
-use sph_acoustics::scene::{LatticeScene, Region, StandingWave1d};
+use sph_acoustics::lattice::{LatticeScene, Region};
+use sph_acoustics::scene::StandingWave1d;
 use sph_acoustics::*;
 
 fn strict(rho0: f64) -> LinearAcoustics<f64> {
@@ -260,7 +261,7 @@ fn bad_scenes_are_errors() {
     assert!(matches!(
         huge.lattice_points(),
         Err(Error::TooManyParticles {
-            limit: sph_acoustics::scene::DEFAULT_MAX_PARTICLES,
+            limit: sph_acoustics::lattice::DEFAULT_MAX_PARTICLES,
             ..
         })
     ));

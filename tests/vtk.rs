@@ -6,7 +6,7 @@
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
-use sph_acoustics::scene::{LatticeScene, Region};
+use sph_acoustics::lattice::{LatticeScene, Region};
 use sph_acoustics::vtk::{write_vtk, VtkSeries};
 use sph_acoustics::*;
 use vtkio::model::{Attribute, DataSet, PolyDataPiece, VertexNumbers, Vtk};

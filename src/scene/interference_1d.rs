@@ -9,7 +9,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
 use crate::source::Source;
-use crate::split_source::SplitSource;
+use crate::source::SplitSource;
 
 /// A plane wave switched on smoothly at its source plane: at the distance `s` from the
 /// plane (along the travel direction) `p = pA r(t - s / c0) sin(w (t - s / c0))` with

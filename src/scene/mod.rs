@@ -1,7 +1,8 @@
-//! Ready-made scenes: particle layouts, sources and their exact solutions.
+//! Ready-made validation scenes: particle layouts, sources and their exact solutions.
 //!
-//! [`Pipe1d`] is the paper's one-dimensional pipe. [`LatticeScene`] builds general scenes
-//! on a lattice in 1D, 2D or 3D from [`Region`]s.
+//! [`Pipe1d`] is the paper's one-dimensional pipe; the others are the 1D, 2D and 3D
+//! checks of `docs/scenes.md`. Scenes of your own are built with
+//! [`LatticeScene`](crate::LatticeScene) ([`lattice`](crate::lattice)).
 
 mod pipe_1d;
 
@@ -27,14 +28,6 @@ mod point_source;
 
 pub use point_source::{PointSource, PointSourceOutcome};
 
-mod lattice;
-mod region;
-
-pub use lattice::{
-    DomainSpec, LatticeScene, LayerSet, NoSponge, NoWalls, Periodic, SceneParts, SpongeLayers,
-    WallSet, Walls, DEFAULT_MAX_PARTICLES, WALL_CLEARANCE,
-};
-pub use region::Region;
 mod wall_reflection_2d;
 
 pub use wall_reflection_2d::{

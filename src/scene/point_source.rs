@@ -3,17 +3,17 @@
 use core::ops::ControlFlow;
 use std::collections::HashMap;
 
-use crate::cylindrical_wave::CylindricalWave;
 use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
 use crate::neighbor::CellList;
 use crate::particles::{Particles, Role};
-use crate::ramped_tone::RampedTone;
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
+use crate::source::CylindricalWave;
+use crate::source::RampedTone;
 use crate::source::Source;
-use crate::spherical_wave::SphericalWave;
+use crate::source::SphericalWave;
 use crate::stability::StabilityCheck;
 
 /// A point-like source in open space: the particles of a lattice (spacing `dx`, one at

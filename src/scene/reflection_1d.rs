@@ -8,9 +8,9 @@ use crate::error::{positive, Error, Result};
 use crate::kernel::CubicSpline;
 use crate::particles::{Particles, Role};
 use crate::probe::Probes;
-use crate::pulse::GaussianPulse;
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
+use crate::source::GaussianPulse;
 use crate::source::{NoSource, Source};
 
 /// The end of the pipe the pulse meets.

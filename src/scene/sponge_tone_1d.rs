@@ -3,12 +3,12 @@
 use core::ops::ControlFlow;
 
 use super::interference_1d::RampedWave;
-use super::lattice::{LatticeScene, SceneParts};
-use super::region::Region;
 use crate::boundary::{SpongeLayer, Wall};
 use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
+use crate::lattice::Region;
+use crate::lattice::{LatticeScene, SceneParts};
 use crate::neighbor::Open;
 use crate::scalar::Real;
 

@@ -2,12 +2,12 @@
 
 use core::ops::ControlFlow;
 
-use super::lattice::LatticeScene;
-use super::region::Region;
 use crate::boundary::Wall;
 use crate::equations::{LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
+use crate::lattice::LatticeScene;
+use crate::lattice::Region;
 use crate::scalar::Real;
 use crate::simulation::{RunStats, StepView};
 use crate::source::NoSource;

@@ -3,6 +3,27 @@
 //! A [`Source`] gives the density perturbation and velocity at a point and time. Every
 //! step the driver writes them into the driven particles, as the paper does for its
 //! `x < 0` region.
+//!
+//! | source | what it drives |
+//! |---|---|
+//! | [`PlaneWave`] | the paper's plane wave (its driven region) |
+//! | [`NoSource`] | nothing: an initial-value problem |
+//! | [`GaussianPulse`] | a travelling Gaussian pulse |
+//! | [`RampedTone`] | not a source itself: the tone switched on smoothly that the two below radiate |
+//! | [`SphericalWave`], [`CylindricalWave`] | the exact outgoing wave of a pulsating sphere or line, imposed on a driven core |
+//! | [`SplitSource`] | different sources in different regions |
+
+mod cylindrical_wave;
+mod gaussian_pulse;
+mod ramped_tone;
+mod spherical_wave;
+mod split_source;
+
+pub use cylindrical_wave::CylindricalWave;
+pub use gaussian_pulse::GaussianPulse;
+pub use ramped_tone::RampedTone;
+pub use spherical_wave::SphericalWave;
+pub use split_source::SplitSource;
 
 use crate::error::{positive, Result};
 use crate::scalar::{dot, norm_squared, Real};

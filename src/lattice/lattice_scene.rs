@@ -12,7 +12,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::SimulationBuilder;
 
-use super::region::Region;
+use super::Region;
 
 /// The largest lattice a scene builds unless told otherwise
 /// ([`LatticeScene::max_particles`]): 2^24 = 16 777 216 lattice points.

@@ -1,8 +1,8 @@
 //! The exact outgoing spherical wave of a pulsating sphere, switched on at `t = 0`.
 
 use crate::error::{positive, Result};
-use crate::ramped_tone::RampedTone;
 use crate::scalar::{norm_squared, sub, Real};
+use crate::source::RampedTone;
 use crate::source::Source;
 
 /// The outgoing spherical wave in 3D, exact from `t = 0` (not only in steady state):

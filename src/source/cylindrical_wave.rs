@@ -2,8 +2,8 @@
 //! quadrature of the 2D Green's function.
 
 use crate::error::{positive, Result};
-use crate::ramped_tone::RampedTone;
 use crate::scalar::{norm_squared, sub, Real};
+use crate::source::RampedTone;
 use crate::source::Source;
 
 /// Five-point Gauss-Legendre nodes and weights on `[-1, 1]`.

@@ -9,7 +9,7 @@ use crate::scalar::{dot, norm_squared, sub, Real};
 /// input, so a `Region` is always finite and non-empty.
 ///
 /// ```
-/// use sph_acoustics::scene::Region;
+/// use sph_acoustics::lattice::Region;
 ///
 /// let slab = Region::<f64, 2>::cuboid([0.0, 0.0], [2.0, 1.0]).unwrap();
 /// assert!(slab.contains(&[1.0, 0.5]) && !slab.contains(&[2.5, 0.5]));
