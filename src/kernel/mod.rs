@@ -84,9 +84,9 @@ pub trait Kernel<T: Real, const D: usize>: Sync {
     /// Gradient with respect to `x_i`: `xij / rij * dW/dr`, zero at `rij = 0`.
     ///
     /// `xij = x_i - x_j` and `rij = |xij|` are passed together because callers have both.
-    /// The full-row rate methods call it; the pair lists ([`PairList`](crate::PairList))
-    /// form the same radial gradient from [`dw_dr`](Self::dw_dr) and store only its
-    /// factor, so an override must equal this default.
+    /// Mirror images and probes call it; the pair lists ([`PairList`](crate::PairList))
+    /// and the pair engine form the same radial gradient from [`dw_dr`](Self::dw_dr) and
+    /// store only its factor, so an override must equal this default.
     #[inline(always)]
     fn gradient(&self, xij: [T; D], rij: T, h: T) -> [T; D] {
         let mut grad = [T::zero(); D];

@@ -377,8 +377,8 @@ impl<T: Real, const D: usize> DomainSpec<T, D> for Periodic<D> {
 impl<T: Real, const D: usize, W, A> LatticeScene<T, D, W, A, Open> {
     /// Makes the filled box periodic along the axes marked `true` (a [`PeriodicBox`]
     /// from the box's lower to its upper corner); fails at [`parts`](Self::parts)
-    /// unless the fill is a box. The simulation builder refuses equations that measure
-    /// separations in open space only (at present walls and sponges).
+    /// unless the fill is a box. The simulation builder refuses equations that place
+    /// partners in open space (at present mirror walls; sponges run in the box).
     pub fn periodic(self, axes: [bool; D]) -> LatticeScene<T, D, W, A, Periodic<D>> {
         LatticeScene {
             fill: self.fill,
