@@ -63,7 +63,9 @@ struct Args {
     dims: Vec<usize>,
     /// Equations of the whole-step runs, comma separated: `linear` (the paper's),
     /// `kgc` (kernel gradient correction), `walls` (rigid mirror walls on every face of
-    /// the lattice), `sponge` (an absorbing layer a tenth of the side deep on every face).
+    /// the lattice), `sponge` (an absorbing layer a tenth of the side deep on every face),
+    /// `damped` (linear acoustics with a volume damping, an equation written in this
+    /// example as a user would).
     /// Each case's line gives its ns per pair and, after `linear`, the ratio to it.
     #[arg(long, value_delimiter = ',', default_value = "linear")]
     equations: Vec<Equations>,
@@ -114,6 +116,9 @@ enum Equations {
     Walls,
     /// Linear acoustics with absorbing layers on every face.
     Sponge,
+    /// Linear acoustics with a volume damping, written in this example ([`Damped`]):
+    /// an equation from outside the crate, on the same engine.
+    Damped,
 }
 
 impl Equations {
@@ -123,7 +128,120 @@ impl Equations {
             Equations::Kgc => "kgc",
             Equations::Walls => "walls",
             Equations::Sponge => "sponge",
+            Equations::Damped => "damped",
         }
+    }
+}
+
+/// Linear acoustics with a volume damping `-gamma drho`, `-gamma u`: an equation written
+/// outside the crate, as a user would, on the crate's pair engine.
+#[derive(Debug, Clone, Copy)]
+struct Damped {
+    inner: LinearAcoustics<f64>,
+    /// Damping rate (1/s).
+    gamma: f64,
+}
+
+impl<const D: usize> sph_acoustics::PairEquation<f64, D, sph_acoustics::Continuity> for Damped {
+    type Values = <LinearAcoustics<f64> as sph_acoustics::PairEquation<
+        f64,
+        D,
+        sph_acoustics::Continuity,
+    >>::Values;
+    type Sum = f64;
+    type Rate = f64;
+
+    fn initialize(&self, particle: &sph_acoustics::ParticleState<f64, D>) -> Self::Values {
+        sph_acoustics::PairEquation::<f64, D, sph_acoustics::Continuity>::initialize(
+            &self.inner,
+            particle,
+        )
+    }
+
+    fn empty_sum(&self) -> f64 {
+        0.0
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        pair: &sph_acoustics::Pair<f64, D>,
+        a: &Self::Values,
+        b: &Self::Values,
+        sum_i: &mut f64,
+        sum_j: &mut f64,
+    ) {
+        sph_acoustics::PairEquation::<f64, D, sph_acoustics::Continuity>::pair(
+            &self.inner,
+            pair,
+            a,
+            b,
+            sum_i,
+            sum_j,
+        )
+    }
+
+    fn finish(&self, particle: &sph_acoustics::ParticleState<f64, D>, sum: f64) -> f64 {
+        sph_acoustics::PairEquation::<f64, D, sph_acoustics::Continuity>::finish(
+            &self.inner,
+            particle,
+            sum,
+        ) - self.gamma * particle.drho
+    }
+}
+
+impl<const D: usize> sph_acoustics::PairEquation<f64, D, sph_acoustics::Momentum> for Damped {
+    type Values = <LinearAcoustics<f64> as sph_acoustics::PairEquation<
+        f64,
+        D,
+        sph_acoustics::Momentum,
+    >>::Values;
+    type Sum = [f64; D];
+    type Rate = [f64; D];
+
+    fn initialize(&self, particle: &sph_acoustics::ParticleState<f64, D>) -> Self::Values {
+        sph_acoustics::PairEquation::<f64, D, sph_acoustics::Momentum>::initialize(
+            &self.inner,
+            particle,
+        )
+    }
+
+    fn empty_sum(&self) -> [f64; D] {
+        [0.0; D]
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        pair: &sph_acoustics::Pair<f64, D>,
+        a: &Self::Values,
+        b: &Self::Values,
+        sum_i: &mut [f64; D],
+        sum_j: &mut [f64; D],
+    ) {
+        sph_acoustics::PairEquation::<f64, D, sph_acoustics::Momentum>::pair(
+            &self.inner,
+            pair,
+            a,
+            b,
+            sum_i,
+            sum_j,
+        )
+    }
+
+    fn finish(&self, particle: &sph_acoustics::ParticleState<f64, D>, sum: [f64; D]) -> [f64; D] {
+        let rate = sph_acoustics::PairEquation::<f64, D, sph_acoustics::Momentum>::finish(
+            &self.inner,
+            particle,
+            sum,
+        );
+        core::array::from_fn(|k| rate[k] - self.gamma * particle.u[k])
+    }
+}
+
+impl<const D: usize> AcousticEquations<f64, D> for Damped {
+    fn pressure(&self, drho: f64) -> f64 {
+        AcousticEquations::<f64, D>::pressure(&self.inner, drho)
     }
 }
 
@@ -285,6 +403,13 @@ where
                 .collect();
             let sponge = Sponge::new(linear, layers);
             measure_with::<D, _, _>(search, name, kind, n, seconds, runs, sponge)
+        }
+        Equations::Damped => {
+            let damped = Damped {
+                inner: linear,
+                gamma: 10.0,
+            };
+            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, damped)
         }
     }
 }
