@@ -10,10 +10,10 @@
 //! so it always contains every pair within the support. A scene whose particles do not
 //! move builds it once.
 //!
-//! The rates are evaluated from a half list ([`PairList`]): each interacting pair once,
-//! with its kernel gradient computed once per change of positions, and per-particle
-//! factors (`m/rho`, `p/rho^2`) precomputed into scratch the system owns, so no step
-//! allocates. Pairs of two driven particles are left out.
+//! The rates are evaluated by the [`PairEngine`] from a half list ([`PairList`]): each
+//! interacting pair once, with its kernel gradient computed once per change of
+//! positions, and each equation's per-particle values in buffers the engine owns, so no
+//! step allocates. Pairs of two driven particles are left out.
 //!
 //! Driven particles are prescribed in two groups. Those that some fluid particle's
 //! neighbour list names (the only ones a rate can read until the next list build; in
