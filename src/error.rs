@@ -114,6 +114,15 @@ pub enum Error {
         clearance: f64,
     },
 
+    /// A run would take more steps than its limit; refused before the first step.
+    #[error("the run needs {steps:e} steps, more than the limit of {limit} (SimulationBuilder::max_steps)")]
+    TooManySteps {
+        /// Steps the run would need.
+        steps: f64,
+        /// The limit in force.
+        limit: u64,
+    },
+
     /// The equations move particles with their velocity
     /// ([`advects`](crate::AcousticEquations::advects)), but a step of the integrator
     /// neither drifted them ([`drift`](crate::AcousticSystem::drift)) nor reported new

@@ -80,6 +80,10 @@ fn drift_serial<T, const D: usize>(
     moved_too_far
 }
 
+/// The most steps one run may take unless the builder says otherwise
+/// ([`SimulationBuilder::max_steps`]): ten million, hours of a small scene's steps.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunStats {
@@ -410,6 +414,7 @@ pub struct Simulation<
     dt: T,
     steps: u64,
     check_interval: u64,
+    max_steps: u64,
     limit: Option<StabilityLimit>,
     growth: GrowthGuard,
 }
@@ -467,6 +472,7 @@ struct BuilderSettings<T> {
     t0: T,
     skin: Option<T>,
     check_interval: u64,
+    max_steps: u64,
     safety: Safety,
     trim: Trim<T>,
     spatial_order: bool,
@@ -492,6 +498,7 @@ impl<T: Real, const D: usize, E, S>
                 t0: T::zero(),
                 skin: None,
                 check_interval: 16,
+                max_steps: DEFAULT_MAX_STEPS,
                 safety: Safety::default(),
                 trim: Trim::none(),
                 spatial_order: false,
@@ -623,6 +630,15 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         self
     }
 
+    /// The most steps one call of [`Simulation::run`] or [`Simulation::run_with`] may
+    /// take (default [`DEFAULT_MAX_STEPS`]): a run that would need more is refused
+    /// before its first step with [`Error::TooManySteps`], so that a tiny `dt` or a huge
+    /// end time cannot run for hours. At least 1.
+    pub fn max_steps(mut self, steps: u64) -> Self {
+        self.settings.max_steps = steps;
+        self
+    }
+
     /// How the time step is checked against the stability limit (default
     /// [`StabilityCheck::Default`]: a growth factor 2 over 1000 steps of the fastest
     /// mode); [`StabilityCheck::Off`] skips the check.
@@ -642,7 +658,9 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     /// Stops a run with [`Error::Unbounded`] when a fluid `|drho|` or `|u|` exceeds
     /// `factor` times the largest driven or initial value (default
     /// [`DEFAULT_GROWTH_FACTOR`](crate::stability::DEFAULT_GROWTH_FACTOR) = 100; `None`
-    /// disables the check, for example for a resonance that grows physically).
+    /// disables the check, for example for a resonance that grows physically). `build`
+    /// refuses a factor that is not finite or below 1 (a NaN would disable the check
+    /// silently, one below 1 would stop a run that does not grow).
     pub fn growth_bound(mut self, factor: Option<f64>) -> Self {
         self.settings.safety.growth_factor = factor;
         self
@@ -676,6 +694,22 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 name: "skin",
                 value: skin.as_f64(),
                 reason: "must be finite and >= 0",
+            });
+        }
+        if let Some(factor) = self.settings.safety.growth_factor {
+            if !(factor.is_finite() && factor >= 1.0) {
+                return Err(Error::InvalidParameter {
+                    name: "growth_bound",
+                    value: factor,
+                    reason: "must be finite and at least 1 (None disables the check)",
+                });
+            }
+        }
+        if self.settings.max_steps == 0 {
+            return Err(Error::InvalidParameter {
+                name: "max_steps",
+                value: 0.0,
+                reason: "must be at least 1 step",
             });
         }
         if self.settings.check_interval == 0 {
@@ -734,7 +768,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         };
         system.rebuild_neighbors();
         let support = system.kernel.support_radius(system.h);
-        check_pairs(&system.particles, &system.neighbors, system.h, support)?;
+        check_pairs(
+            &system.particles,
+            &system.neighbors,
+            &system.domain,
+            system.h,
+            support,
+        )?;
         let (dt, limit) = choose_dt(
             &mut system,
             &self.integrator,
@@ -759,6 +799,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             dt,
             steps: 0,
             check_interval: self.settings.check_interval,
+            max_steps: self.settings.max_steps,
             limit,
             growth,
         })
@@ -823,7 +864,15 @@ where
         let t0 = self.t;
         let span = t_end - t0;
         let ratio = (span / self.dt).as_f64();
-        let n = (ratio * (1.0 - 1e-12)).ceil().max(0.0) as u64;
+        let needed = (ratio * (1.0 - 1e-12)).ceil().max(0.0);
+        // `!(<=)` also refuses a NaN count; the cast below is then exact.
+        if !(needed <= self.max_steps as f64) {
+            return Err(Error::TooManySteps {
+                steps: needed,
+                limit: self.max_steps,
+            });
+        }
+        let n = needed as u64;
         let dt = if n > 0 {
             span / T::of(n as f64)
         } else {

@@ -295,3 +295,103 @@ fn an_integrator_that_ignores_advection_is_an_error() {
         .unwrap();
     assert!(sim.run(strict.t_end).is_ok());
 }
+
+/// A growth bound that is NaN, infinite, zero, negative or below 1 is refused by name
+/// (NaN would disable the blow-up guard silently; below 1 stops runs that do not grow).
+#[test]
+fn bad_growth_bounds_are_refused() {
+    let pipe = Pipe1d {
+        dx: 0.5,
+        ..Pipe1d::table1()
+    };
+    let builder = || {
+        SimulationBuilder::new(
+            pipe.particles::<f64>().unwrap(),
+            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
+            NoSource,
+            pipe.h(),
+            pipe.dt(),
+        )
+    };
+    for factor in [f64::NAN, f64::INFINITY, 0.0, -1.0, 0.5] {
+        let err = builder()
+            .growth_bound(Some(factor))
+            .build()
+            .expect_err("must fail");
+        assert_eq!(invalid_name(&err), "growth_bound", "{factor}");
+    }
+    assert!(builder().growth_bound(Some(1.0)).build().is_ok());
+    assert!(builder().growth_bound(None).build().is_ok());
+}
+
+/// Two particles that coincide modulo a periodic box overlap: refused like two that
+/// coincide in open space.
+#[test]
+fn particles_coinciding_across_a_periodic_box_overlap() {
+    let (n, dx) = (100usize, 0.01);
+    let length = n as f64 * dx;
+    // The last particle sits exactly one box length from the first.
+    let mut x: Vec<[f64; 1]> = (0..n).map(|i| [i as f64 * dx]).collect();
+    x[n - 1] = [length];
+    let particles = Particles::at_rest(x, dx, vec![Role::Fluid; n]).unwrap();
+    let ring = PeriodicBox::new([0.0], [length], [true]).unwrap();
+    let err = SimulationBuilder::new(
+        particles,
+        LinearAcoustics::new(1.0, 340.0).unwrap(),
+        NoSource,
+        1.3 * dx,
+        1e-6,
+    )
+    .search(CellList::new())
+    .domain(ring)
+    .build()
+    .expect_err("must fail");
+    assert!(
+        matches!(err, Error::OverlappingParticles { i: 0, j: 99, .. }),
+        "{err:?}"
+    );
+}
+
+/// A run that would need more steps than the limit is refused before its first step,
+/// naming the count: a huge end time never saturates the step counter or runs for hours.
+#[test]
+fn runs_beyond_the_step_limit_are_refused() {
+    let pipe = Pipe1d {
+        dx: 0.5,
+        ..Pipe1d::table1()
+    };
+    let builder = |max_steps| {
+        SimulationBuilder::new(
+            pipe.particles::<f64>().unwrap(),
+            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
+            NoSource,
+            pipe.h(),
+            pipe.dt(),
+        )
+        .max_steps(max_steps)
+    };
+    let mut sim = builder(DEFAULT_MAX_STEPS).build().unwrap();
+    let err = sim.run(1e30).expect_err("must fail");
+    assert!(
+        matches!(
+            err,
+            Error::TooManySteps {
+                limit: DEFAULT_MAX_STEPS,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert_eq!(sim.steps(), 0, "nothing ran");
+    let mut sim = builder(10).build().unwrap();
+    let dt = sim.dt();
+    assert!(matches!(
+        sim.run(10.5 * dt),
+        Err(Error::TooManySteps { limit: 10, .. })
+    ));
+    assert_eq!(sim.run(10.0 * dt).unwrap().steps, 10);
+    assert_eq!(
+        invalid_name(&builder(0).build().expect_err("must fail")),
+        "max_steps"
+    );
+}

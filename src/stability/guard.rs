@@ -5,7 +5,7 @@ use crate::error::{Error, Result};
 use crate::integrator::{AcousticSystem, Integrator};
 use crate::neighbor::NeighborList;
 use crate::particles::{Particles, Role};
-use crate::scalar::{norm_squared, sub, Real};
+use crate::scalar::{norm_squared, Real};
 
 use super::lattice::integrator_omega_dt;
 use super::{operator_spectrum, StabilityCheck, StabilityLimit, BUILD_ITERATIONS, LIMIT_MARGIN};
@@ -40,9 +40,10 @@ impl Default for Safety {
 /// `OVERLAP_FRACTION * h` (among the pairs of `neighbors`), and with
 /// [`Error::InvalidParameter`] (`h`) if no two particles are within the kernel support
 /// `support` of each other (`h` too small for the spacing: nothing can propagate).
-pub(crate) fn check_pairs<T: Real, const D: usize>(
+pub(crate) fn check_pairs<T: Real, const D: usize, B: crate::neighbor::Domain<T, D>>(
     particles: &Particles<T, D>,
     neighbors: &NeighborList,
+    domain: &B,
     h: T,
     support: T,
 ) -> Result<()> {
@@ -56,7 +57,9 @@ pub(crate) fn check_pairs<T: Real, const D: usize>(
             if j <= i {
                 continue;
             }
-            let r = norm_squared(&sub(&x[i], &x[j])).sqrt().as_f64();
+            // The domain's distance: particles that coincide modulo a periodic box
+            // overlap too.
+            let r = norm_squared(&domain.xij(&x[i], &x[j])).sqrt().as_f64();
             if r < limit {
                 return Err(Error::OverlappingParticles { i, j, distance: r });
             }
