@@ -865,8 +865,8 @@ where
         let span = t_end - t0;
         let ratio = (span / self.dt).as_f64();
         let needed = (ratio * (1.0 - 1e-12)).ceil().max(0.0);
-        // `!(<=)` also refuses a NaN count; the cast below is then exact.
-        if !(needed <= self.max_steps as f64) {
+        // A NaN count is refused too; the cast below is then exact.
+        if needed.is_nan() || needed > self.max_steps as f64 {
             return Err(Error::TooManySteps {
                 steps: needed,
                 limit: self.max_steps,
