@@ -163,7 +163,7 @@ impl<T: Real, const D: usize> LayerSet<T, D> for SpongeLayers<T, D> {
 /// periodic axes).
 ///
 /// ```
-/// use sph_acoustics::scene::{LatticeScene, Region};
+/// use sph_acoustics::lattice::{LatticeScene, Region};
 /// use sph_acoustics::*;
 ///
 /// let dx = 0.02_f64;
