@@ -12,6 +12,9 @@
 //!     --no-table1 --dims 2,3 --min-n 100000 --max-n-all-pairs 0 --out out/scaling-par
 //! # stored gradients against gradients evaluated in the rate loops:
 //! cargo run --release --example scaling -- --no-table1 --no-steps --rates
+//! # every equation on the pair engine, on one 2D scene of 1e5 particles:
+//! cargo run --release --example scaling -- --no-table1 --dims 2 --min-n 100000 \
+//!     --max-n 100000 --max-n-all-pairs 0 --equations linear,kgc,walls,sponge,damped
 //! ```
 //!
 //! Time per step is the best of `--runs` (default 3) timed runs: the thread's CPU time
