@@ -95,7 +95,7 @@ impl GradientStorage {
 /// With [`GradientStorage::Auto`], gradients are stored when they take at most this
 /// many bytes (`pair_count * size_of::<T>()`: one scalar per pair).
 ///
-/// Since the list keeps one scalar per pair (session 3), storing wins at every size
+/// With one scalar per pair, storing wins at every size
 /// measured on the project's machine (docs/performance.md; moving particles, whole
 /// steps, ns per pair and step, stored against evaluated): 2D 1e4 4.6 / 6.7, 1e6
 /// (80 MB) 7.6 / 8.6; 3D 1e4 5.9 / 7.8, 1e6 (311 MB) 7.8 / 9.3. Evaluating pays when
