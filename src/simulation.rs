@@ -951,8 +951,8 @@ where
     /// Estimates the angular frequency (rad/s) of the fastest mode of the scene now, with
     /// `iterations` Lanczos steps
     /// ([`operator_max_frequency`](crate::stability::operator_max_frequency); the builder
-    /// uses [`BUILD_ITERATIONS`](crate::stability::BUILD_ITERATIONS)). Fields are left
-    /// unchanged.
+    /// uses [`BUILD_ITERATIONS`](crate::stability::BUILD_ITERATIONS)): the largest Ritz
+    /// value, a lower bound that converges from below. Fields are left unchanged.
     pub fn estimate_max_frequency(&mut self, iterations: usize) -> f64 {
         crate::stability::operator_max_frequency(&mut self.system, iterations)
     }

@@ -27,14 +27,12 @@ fn run<T: Real>(pipe: &Pipe1d) -> Result<ErrorNorms> {
 
 #[test]
 fn courant_numbers_from_001_to_past_the_limit() {
-    let limit = small()
-        .build::<f64>()
-        .unwrap()
-        .stability_limit()
-        .unwrap()
-        .dt_max
-        * small().c0
-        / small().h();
+    // The converged limit, as a Courant number (the builder's first estimate is a few
+    // per cent below it and refines a step that falls in between).
+    let mut sim = small().build::<f64>().unwrap();
+    let omega_dt_max = sim.stability_limit().unwrap().omega_dt_max;
+    let limit = omega_dt_max / sim.estimate_max_frequency(100) * small().c0 / small().h();
+    assert!(limit > 1.9);
     let mut previous = f64::INFINITY;
     for c in [0.01, 0.05, 0.2, 0.5, 1.0, 1.5, 1.9] {
         let e = run::<f64>(&Pipe1d {

@@ -256,9 +256,12 @@ fn pipe_unchecked<I: Integrator<f64, 1>>(
 #[test]
 fn builder_refuses_a_time_step_above_the_limit_and_names_both() {
     let base = pipe();
-    let sim = base.build::<f64>().unwrap();
+    let mut sim = base.build::<f64>().unwrap();
     let limit = sim.stability_limit().unwrap();
-    let courant_max = limit.dt_max * base.c0 / base.h();
+    // The converged limit (the builder's first estimate is a few per cent below it).
+    let converged = limit.omega_dt_max / sim.estimate_max_frequency(100);
+    assert!(limit.dt_max < converged && limit.dt_max > 0.95 * converged);
+    let courant_max = converged * base.c0 / base.h();
     let lattice = max_stable_dt(
         &CubicSpline,
         &LeapFrog::<f64, 1>::new(),
@@ -270,7 +273,7 @@ fn builder_refuses_a_time_step_above_the_limit_and_names_both() {
     .unwrap();
     // The scene's limit is at or just above the lattice one (the finite pipe has no mode
     // as fast as the infinite lattice's fastest).
-    assert!(limit.dt_max >= (1.0 - 5e-4) * lattice && limit.dt_max < 1.001 * lattice);
+    assert!(converged >= (1.0 - 5e-4) * lattice && converged < 1.001 * lattice);
     assert!(courant_max > 1.92 && courant_max < 1.93, "{courant_max}");
     let too_fast = Pipe1d {
         courant: 1.01 * courant_max,
@@ -279,8 +282,11 @@ fn builder_refuses_a_time_step_above_the_limit_and_names_both() {
     match too_fast.build::<f64>() {
         Err(Error::TimeStepAboveLimit { dt, limit: l }) => {
             assert!((dt / too_fast.dt() - 1.0).abs() < 1e-12);
-            // (the budget, hence the limit, depends on the run's steps by 1e-7)
-            assert!((l / limit.dt_max - 1.0).abs() < 1e-6);
+            // The limit of the estimate that settled it, below the converged one.
+            assert!(
+                l <= converged * (1.0 + 1e-6) && l > 0.95 * converged,
+                "{l} {converged}"
+            );
         }
         other => panic!("expected TimeStepAboveLimit, got {other:?}"),
     }
@@ -297,7 +303,7 @@ fn builder_refuses_a_time_step_above_the_limit_and_names_both() {
     .unwrap();
     let auto_limit = auto.stability_limit().unwrap().dt_max;
     assert!((auto.dt() / (0.5 * auto_limit) - 1.0).abs() < 1e-12);
-    assert!((auto_limit / limit.dt_max - 1.0).abs() < 1e-6);
+    assert!(auto_limit < converged && auto_limit > 0.95 * converged);
 }
 
 #[test]
@@ -393,10 +399,12 @@ fn two_dimensional_patch_has_faster_edge_modes_than_the_lattice() {
         .unwrap()
         .with_linearisation(Linearisation::Strict);
     let (particles, h) = patch(1.3);
-    let sim = SimulationBuilder::new(particles, eq, NoSource, h, 1e-6)
+    let mut sim = SimulationBuilder::new(particles, eq, NoSource, h, 1e-6)
         .build()
         .unwrap();
-    let omega = sim.max_frequency().unwrap();
+    // The builder's upper estimate, and the converged lower one.
+    assert!(sim.max_frequency().unwrap() >= sim.estimate_max_frequency(100));
+    let omega = sim.estimate_max_frequency(100);
     let lattice = c0
         * lattice_spectrum::<f64, 2, _>(&CubicSpline, h, 0.1)
             .unwrap()

@@ -8,7 +8,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::{norm_squared, Real};
 
 use super::lattice::integrator_omega_dt;
-use super::{operator_spectrum, StabilityCheck, StabilityLimit, BUILD_ITERATIONS, LIMIT_MARGIN};
+use super::{operator_spectrum, StabilityCheck, StabilityLimit, LIMIT_MARGIN, REFINEMENT};
 
 /// Default growth factor of the run-time growth check: a run stops with [`Error::Unbounded`] when a
 /// fluid particle's `|drho|` or `|u|` exceeds 100 times the largest value seen on the
@@ -110,39 +110,61 @@ where
         }
         return Ok((dt, None));
     }
-    let spectrum = operator_spectrum(system, BUILD_ITERATIONS);
-    let omega_max = spectrum.omega_max;
     let omega_dt_max = integrator_omega_dt(integrator, budget)?;
-    let dt_max = if omega_max > 0.0 {
-        (1.0 - LIMIT_MARGIN) * omega_dt_max / omega_max
-    } else {
-        f64::INFINITY
-    };
-    let limit = StabilityLimit {
-        omega_max,
-        omega_dt_max,
-        dt_max,
-        budget,
-        self_adjoint: spectrum.self_adjoint,
-    };
-    let dt = match safety.dt_fraction {
-        Some(fraction) if dt_max.is_finite() => T::of(fraction * dt_max),
-        Some(_) => {
-            return Err(Error::InvalidParameter {
-                name: "dt_fraction",
-                value: f64::INFINITY,
-                reason: "the scene has no fastest mode (no interacting fluid particles)",
-            })
+    // The cheap estimate first; a requested step between its limit and the lower bound's
+    // (within a few per cent of the true limit) is settled by the longer estimates.
+    let mut level = 0;
+    loop {
+        let iterations = REFINEMENT[level];
+        let spectrum = operator_spectrum(system, iterations);
+        let last = level + 1 == REFINEMENT.len() || !spectrum.self_adjoint;
+        let omega_max = if last && spectrum.self_adjoint {
+            // Converged from below: the margin covers what is left.
+            spectrum.omega_max / (1.0 - LIMIT_MARGIN)
+        } else {
+            spectrum.omega_upper
+        };
+        let dt_max = if omega_max > 0.0 {
+            omega_dt_max / omega_max
+        } else {
+            f64::INFINITY
+        };
+        let limit = StabilityLimit {
+            omega_max,
+            omega_lower: spectrum.omega_max,
+            omega_dt_max,
+            dt_max,
+            budget,
+            self_adjoint: spectrum.self_adjoint,
+            iterations,
+        };
+        let dt = match safety.dt_fraction {
+            Some(fraction) if dt_max.is_finite() => T::of(fraction * dt_max),
+            Some(_) => {
+                return Err(Error::InvalidParameter {
+                    name: "dt_fraction",
+                    value: f64::INFINITY,
+                    reason: "the scene has no fastest mode (no interacting fluid particles)",
+                })
+            }
+            None => dt,
+        };
+        let checking = safety.check.budget().is_some();
+        if !checking || dt.as_f64() <= dt_max {
+            return Ok((dt, Some(limit)));
         }
-        None => dt,
-    };
-    if safety.check.budget().is_some() && dt.as_f64() > dt_max {
-        return Err(Error::TimeStepAboveLimit {
-            dt: dt.as_f64(),
-            limit: dt_max,
-        });
+        // Above the lower bound's limit the step is unstable whatever a longer estimate
+        // finds; a step from `dt_fraction` follows the estimate and is not refined.
+        let surely_above =
+            spectrum.omega_max > 0.0 && dt.as_f64() > omega_dt_max / spectrum.omega_max;
+        if last || surely_above || safety.dt_fraction.is_some() {
+            return Err(Error::TimeStepAboveLimit {
+                dt: dt.as_f64(),
+                limit: dt_max,
+            });
+        }
+        level += 1;
     }
-    Ok((dt, Some(limit)))
 }
 
 /// Detects unbounded growth: the largest `|drho|` and `|u|` of the fluid particles against

@@ -27,8 +27,10 @@ pub use amplification::{
     leap_frog_amplification, predictor_corrector_amplification, stable_omega_dt, GrowthBudget,
 };
 pub use guard::{DEFAULT_GROWTH_FACTOR, OVERLAP_FRACTION};
-pub use lattice::{lattice_spectrum, lattice_symbol, max_stable_dt, LatticeSpectrum};
-pub use operator::{operator_max_frequency, operator_spectrum, OperatorSpectrum};
+pub use lattice::{
+    lattice_phase_speed, lattice_spectrum, lattice_symbol, max_stable_dt, LatticeSpectrum,
+};
+pub use operator::{operator_max_frequency, operator_spectrum, OperatorSpectrum, RESIDUAL_FACTOR};
 pub use resolution::{Resolution, Warning};
 
 /// Whether and how the builder checks the time step against the stability limit.
@@ -60,12 +62,15 @@ impl StabilityCheck {
 /// The limit a simulation was built with.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StabilityLimit {
-    /// Angular frequency of the scene's fastest mode (rad/s), from
-    /// [`operator_max_frequency`].
+    /// Angular frequency of the scene's fastest mode (rad/s) that the limit is computed
+    /// from: the upper estimate [`OperatorSpectrum::omega_upper`].
     pub omega_max: f64,
+    /// The lower bound found with it (rad/s), [`OperatorSpectrum::omega_max`]: the true
+    /// fastest mode lies between the two.
+    pub omega_lower: f64,
     /// The integrator's largest `omega dt` within the budget.
     pub omega_dt_max: f64,
-    /// The largest stable time step `(1 - LIMIT_MARGIN) omega_dt_max / omega_max` (s).
+    /// The largest stable time step `omega_dt_max / omega_max` (s).
     pub dt_max: f64,
     /// The budget used.
     pub budget: GrowthBudget,
@@ -73,13 +78,25 @@ pub struct StabilityLimit {
     /// (see [`OperatorSpectrum::self_adjoint`]); when false, `omega_max` comes from power
     /// iteration and the scheme may grow at any time step.
     pub self_adjoint: bool,
+    /// Applications of the operator of the estimate this limit is from: one of
+    /// [`REFINEMENT`].
+    pub iterations: usize,
 }
 
-/// Lanczos iterations the builder runs to find the fastest mode.
-pub const BUILD_ITERATIONS: usize = 100;
+/// Applications of the scene's operator the builder's first estimate uses (each one
+/// velocity-rate and one density-rate evaluation, as one leap-frog step; the start vector
+/// costs one more velocity rate): about 4 steps' worth at any size. See
+/// [`operator_spectrum`] and [`RESIDUAL_FACTOR`].
+pub const BUILD_ITERATIONS: usize = 4;
 
-/// The builder's limit is `(1 - LIMIT_MARGIN)` times `omega_dt_max / omega_max`: the
-/// Lanczos estimate of `omega_max` converges from below (4e-5 relative after
-/// [`BUILD_ITERATIONS`] on the pipe at dx 0.1), and just above the leap-frog's limit the fastest
-/// mode grows fast (`|G| = 1 + 2 sqrt(omega dt - 2)`).
+/// The builder's estimates, in applications: the first one settles any `dt` below its
+/// upper estimate's limit (2-5% below the true limit) or above its lower bound's; a `dt`
+/// between the two, within a few per cent of the true limit, is settled by the next,
+/// longer estimate. The last one converges from below and takes
+/// `dt_max = (1 - LIMIT_MARGIN) omega_dt_max / omega_lower`.
+pub const REFINEMENT: [usize; 3] = [BUILD_ITERATIONS, 20, 100];
+
+/// The margin of the last estimate of [`REFINEMENT`]: Lanczos converges from below
+/// (4e-5 relative after 100 iterations on the pipe at dx 0.1), and just above the
+/// leap-frog's limit the fastest mode grows fast (`|G| = 1 + 2 sqrt(omega dt - 2)`).
 pub const LIMIT_MARGIN: f64 = 2e-4;
