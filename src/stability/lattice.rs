@@ -109,6 +109,69 @@ pub fn lattice_symbol<T: Real, const D: usize, K: Kernel<T, D>>(
     half_stencil::<T, D, K>(kernel, h, dx).symbol(&k, dx.powi(D as i32))
 }
 
+/// Phase speed over `c0` of the plane wave `e^{i k . x}` on the lattice: the mode's
+/// frequency over `c0 |k|`. Dimensionless; it depends on the kernel, `h/dx`, `k dx` and
+/// the Courant number only.
+///
+/// - Standard SPH: `omega = c0 |g(k)|` ([`lattice_symbol`]).
+/// - `corrected`: the kernel gradient correction, whose matrix is `m I` on the lattice,
+///   `m = -(1/D) sum_r dx^D r . grad W(r)`, so `omega = c0 |g(k)| / m`: exact in the
+///   long-wave limit.
+/// - `courant`: `Some(c0 dt / h)` adds the leap-frog's phase error,
+///   `sin(omega~ dt / 2) = omega dt / 2`; `None` gives the semi-discrete speed.
+///
+/// `None` when `k` is zero or the mode is above the leap-frog's limit (`omega dt > 2`).
+///
+/// ```
+/// use sph_acoustics::{CubicSpline, stability::lattice_phase_speed};
+/// // 2D, h/dx 2, 20 points per wavelength along the x axis and along the diagonal.
+/// let (dx, h) = (0.05, 0.1);
+/// let k = 2.0 * std::f64::consts::PI;
+/// let axis = lattice_phase_speed::<f64, 2, _>(&CubicSpline, h, dx, [k, 0.0], false, None).unwrap();
+/// let diagonal = lattice_phase_speed::<f64, 2, _>(
+///     &CubicSpline, h, dx, [k / 2f64.sqrt(), k / 2f64.sqrt()], false, None,
+/// ).unwrap();
+/// assert!(axis < 0.95 && diagonal < 0.95); // standard SPH is slow here
+/// ```
+pub fn lattice_phase_speed<T: Real, const D: usize, K: Kernel<T, D>>(
+    kernel: &K,
+    h: f64,
+    dx: f64,
+    k: [f64; D],
+    corrected: bool,
+    courant: Option<f64>,
+) -> Option<f64> {
+    let k_norm = k.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(k_norm > 0.0 && k_norm.is_finite()) {
+        return None;
+    }
+    let stencil = half_stencil::<T, D, K>(kernel, h, dx);
+    let volume = dx.powi(D as i32);
+    let mut omega = stencil.lambda(&k, volume);
+    if corrected {
+        let moment: f64 = stencil
+            .offsets
+            .iter()
+            .map(|(r, grad)| (0..D).map(|a| r[a] * grad[a]).sum::<f64>())
+            .sum::<f64>()
+            * -2.0
+            * volume
+            / D as f64;
+        omega /= moment;
+    }
+    let omega = match courant {
+        None => omega,
+        Some(c) => {
+            let half_theta = 0.5 * c * h * omega;
+            if half_theta.is_nan() || half_theta > 1.0 {
+                return None;
+            }
+            2.0 * half_theta.asin() / (c * h)
+        }
+    };
+    Some(omega / k_norm)
+}
+
 /// What the lattice analysis finds for a kernel, `h` and `dx`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LatticeSpectrum<const D: usize> {
@@ -256,6 +319,46 @@ pub(crate) fn integrator_omega_dt<T: Real, const D: usize, I: Integrator<T, D>>(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn phase_speed_long_wave_limits_and_symmetry() {
+        use super::lattice_phase_speed;
+        use crate::kernel::{CubicSpline, WendlandC2};
+        let (dx, h) = (0.1, 0.2);
+        let k = 2.0 * core::f64::consts::PI / (2e5 * dx);
+        // Long waves: the corrected operator is exact up to O((k h)^2), 1e-9 here.
+        let corrected =
+            lattice_phase_speed::<f64, 3, _>(&CubicSpline, h, dx, [k, 0.0, 0.0], true, None)
+                .unwrap();
+        assert!((corrected - 1.0).abs() < 1e-9, "{corrected}");
+        let corrected =
+            lattice_phase_speed::<f64, 2, _>(&WendlandC2, h, dx, [0.6 * k, 0.8 * k], true, None)
+                .unwrap();
+        assert!((corrected - 1.0).abs() < 1e-9, "{corrected}");
+        // The symbol is even in each component: the same speed at +-k_x.
+        let a =
+            lattice_phase_speed::<f64, 2, _>(&CubicSpline, h, dx, [3.0, 1.0], false, None).unwrap();
+        let b = lattice_phase_speed::<f64, 2, _>(&CubicSpline, h, dx, [-3.0, 1.0], false, None)
+            .unwrap();
+        assert!((a - b).abs() < 1e-14);
+        // The leap-frog leads the phase, by (omega dt)^2 / 24 for small omega dt.
+        let kw = 2.0 * core::f64::consts::PI / (20.0 * dx);
+        let semi =
+            lattice_phase_speed::<f64, 1, _>(&CubicSpline, h, dx, [kw], false, None).unwrap();
+        let c = 0.5;
+        let lf =
+            lattice_phase_speed::<f64, 1, _>(&CubicSpline, h, dx, [kw], false, Some(c)).unwrap();
+        let theta = c * h * semi * kw;
+        assert!(((lf / semi - 1.0) / (theta * theta / 24.0) - 1.0).abs() < 1e-2);
+        // Above the leap-frog's limit there is no phase speed; no wave, none either.
+        assert!(
+            lattice_phase_speed::<f64, 1, _>(&CubicSpline, h, dx, [kw], false, Some(50.0))
+                .is_none()
+        );
+        assert!(
+            lattice_phase_speed::<f64, 1, _>(&CubicSpline, h, dx, [0.0], false, None).is_none()
+        );
+    }
+
     use super::*;
     use crate::CubicSpline;
 
