@@ -50,7 +50,8 @@ impl<T: Real, const D: usize> Domain<T, D> for Open {
 
 /// A box `[lo, hi)` (m), periodic along the axes marked `true` and open along the
 /// others. Positions need not be inside the box: separations are wrapped to the nearest
-/// image, `xij - L round(xij / L)`, with `L = hi - lo`.
+/// image, `xij - L round(xij / L)`, with `L = hi - lo` (for separations below 2^51
+/// box lengths in `f64`, 2^22 in `f32`).
 ///
 /// The minimum image is the only image within reach when every interaction radius is
 /// below `L / 2`; [`check_radius`](Self::check_radius) tests that.
@@ -136,10 +137,16 @@ impl<T: Real, const D: usize> PeriodicBox<T, D> {
 impl<T: Real, const D: usize> Domain<T, D> for PeriodicBox<T, D> {
     #[inline(always)]
     fn xij(&self, xi: &[T; D], xj: &[T; D]) -> [T; D] {
+        // Rounds to the nearest integer by adding and subtracting 1.5 / epsilon (2^52
+        // 1.5 in f64): branch-free and without the library call `round` costs in the
+        // pair loops, exact for `|x| < 2^51` (2^22 in f32) box lengths. Ties (a separation
+        // of exactly half the box) go to even; no interaction reaches that far.
+        let magic = T::of(1.5) / T::epsilon();
         let mut d = crate::scalar::sub(xi, xj);
         for ((d, &periodic), &length) in d.iter_mut().zip(&self.periodic).zip(&self.length) {
             if periodic {
-                *d = *d - length * (*d / length).round();
+                let images = (*d / length + magic) - magic;
+                *d = *d - length * images;
             }
         }
         d
