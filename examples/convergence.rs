@@ -50,7 +50,7 @@ struct Args {
 
 struct Run(WaveCase);
 
-impl SchemeVisitor for Run {
+impl SchemeVisitor<1> for Run {
     type Output = sph_acoustics::Result<WaveOutcome>;
     fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
     where

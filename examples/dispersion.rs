@@ -1,16 +1,30 @@
-//! Numerical phase speed of a smooth 1D wave against points per wavelength, for a
-//! kernel, h/dx, correction and integrator: a lattice dispersion analysis, checked by
-//! simulation.
+//! Numerical phase speed of a plane wave against points per wavelength and direction,
+//! for a kernel, h/dx, correction and integrator: the lattice dispersion analysis
+//! (`stability::lattice_phase_speed`), checked by simulation.
 //!
 //! ```text
 //! cargo run --release --example dispersion -- --kernel cubic --h-ratio 3.25 --correction none
+//! cargo run --release --example dispersion -- --dim 2 --angle-deg 30 --ppw 20
+//! cargo run --release --example dispersion -- --dim 3
 //! ```
 //!
-//! Prints a table (points per wavelength, simulated and predicted phase-speed ratio),
-//! writes `dispersion.csv` and `dispersion.png` into `--out`, and ends with
-//! `phase_speed_ratio_at_20ppw=.. predicted_at_20ppw=.. wall_s=..`.
+//! - `--ppw P`: one plane wave in a periodic box of `--dim` dimensions at `--angle-deg`
+//!   (azimuth from the x axis) and `--elevation-deg` (3D), rounded to a direction the box
+//!   holds exactly; ends with `dim= angle_deg= elevation_deg= ppw= .. predicted_ratio=
+//!   phase_speed_ratio= amplitude_ratio= wall_s=`.
+//! - 1D without `--ppw`: a table over points per wavelength (simulated and predicted),
+//!   `dispersion.csv` and `dispersion.png`, ending with `phase_speed_ratio_at_20ppw=..
+//!   predicted_at_20ppw=.. wall_s=..`.
+//! - 2D or 3D without `--ppw`: the anisotropy, the analysis over every direction at 10
+//!   and 20 points per wavelength and simulations at the axis, diagonal and off-diagonal
+//!   directions, `anisotropy_2d.csv`/`.png` (or `_3d`), ending with
+//!   `predicted_min_at_20ppw= predicted_max_at_20ppw= anisotropy_at_20ppw= ..`.
+//! - `--table`: every kernel, h/dx and correction (in 2D and 3D the analysis along the
+//!   axis and the diagonals).
 
 mod common;
+#[path = "dispersion/nd.rs"]
+mod nd;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
@@ -30,9 +44,24 @@ struct Args {
     /// Smoothing kernel.
     #[arg(long, value_enum, default_value_t = KernelName::Cubic)]
     kernel: KernelName,
-    /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 3.25, allow_negative_numbers = true)]
-    h_ratio: f64,
+    /// Smoothing length over spacing, h/dx (default 3.25 in 1D, the paper's; 2 in 2D and 3D).
+    #[arg(long, allow_negative_numbers = true)]
+    h_ratio: Option<f64>,
+    /// Dimension of the lattice: 1, 2 or 3.
+    #[arg(long, default_value_t = 1)]
+    dim: usize,
+    /// Direction of the wave: azimuth from the x axis (degrees).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    angle_deg: f64,
+    /// Direction of the wave in 3D: elevation above the x-y plane (degrees).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    elevation_deg: f64,
+    /// Points per wavelength of one simulated wave (instead of the sweep).
+    #[arg(long, allow_negative_numbers = true)]
+    ppw: Option<f64>,
+    /// Simulated time of the plane waves in 2D and 3D, in periods.
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    periods: f64,
     /// Correction of the SPH operators.
     #[arg(long, value_enum, default_value_t = CorrectionName::None)]
     correction: CorrectionName,
@@ -138,7 +167,7 @@ fn write_table(args: &Args) -> Result<Vec<String>, Box<dyn std::error::Error>> {
 
 struct Run(WaveCase);
 
-impl SchemeVisitor for Run {
+impl SchemeVisitor<1> for Run {
     type Output = sph_acoustics::Result<WaveOutcome>;
     fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
     where
@@ -158,7 +187,7 @@ struct Predict {
     leap_frog: bool,
 }
 
-impl KernelFn<f64> for Predict {
+impl KernelFn<1, f64> for Predict {
     fn call<K: Kernel<f64, 1>>(self, kernel: &K) -> f64 {
         predicted_ratio(
             kernel,
@@ -178,14 +207,117 @@ const PPW: [f64; 14] = [
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    if !(args.h_ratio.is_finite()
-        && args.h_ratio > 0.0
-        && args.courant.is_finite()
-        && args.courant > 0.0)
-    {
+    let h_ratio = args
+        .h_ratio
+        .unwrap_or(if args.dim == 1 { 3.25 } else { 2.0 });
+    if !(h_ratio.is_finite() && h_ratio > 0.0 && args.courant.is_finite() && args.courant > 0.0) {
         eprintln!("error: --h-ratio and --courant must be finite and > 0");
         return ExitCode::from(2);
     }
+    if !(1..=3).contains(&args.dim) {
+        eprintln!("error: --dim must be 1, 2 or 3 (got {})", args.dim);
+        return ExitCode::from(2);
+    }
+    if !(args.angle_deg.is_finite() && args.elevation_deg.abs() <= 90.0) {
+        eprintln!("error: --angle-deg must be finite and --elevation-deg within [-90, 90]");
+        return ExitCode::from(2);
+    }
+    if !(args.periods.is_finite() && args.periods > 0.0 && args.periods <= 100.0) {
+        eprintln!("error: --periods must be in (0, 100]");
+        return ExitCode::from(2);
+    }
+    if let Some(ppw) = args.ppw {
+        if !(ppw.is_finite() && (2.0..=1000.0).contains(&ppw)) {
+            eprintln!("error: --ppw must be in [2, 1000] (got {ppw:e})");
+            return ExitCode::from(2);
+        }
+    }
+    let options = nd::Options {
+        kernel: args.kernel,
+        correction: args.correction,
+        integrator: args.integrator,
+        h_ratio,
+        courant: args.courant,
+        periods: args.periods,
+    };
+    let outcome = match (args.dim, args.ppw) {
+        (1, None) => return sweep_1d(&args, h_ratio),
+        (1, Some(ppw)) => single::<1>(&options, &args, ppw),
+        (2, Some(ppw)) => single::<2>(&options, &args, ppw),
+        (_, Some(ppw)) => single::<3>(&options, &args, ppw),
+        (2, None) => multi::<2>(&options, &args),
+        (_, None) => multi::<3>(&options, &args),
+    };
+    match outcome {
+        Ok(line) => {
+            println!("{line}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// One plane wave: its summary line (and `dispersion_case.csv`).
+fn single<const D: usize>(
+    options: &nd::Options,
+    args: &Args,
+    ppw: f64,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let direction = common::wave_nd::direction::<D>(args.angle_deg, args.elevation_deg);
+    let outcome = nd::run_case::<D>(options, ppw, direction)?;
+    let (azimuth, elevation) = common::wave_nd::angles(&outcome.k);
+    let dir = common::out_dir(&args.out)?;
+    common::write_csv(
+        &dir.join("dispersion_case.csv"),
+        &[
+            "dim",
+            "ppw",
+            "azimuth_deg",
+            "elevation_deg",
+            "predicted_ratio",
+            "phase_speed_ratio",
+            "amplitude_ratio",
+            "wall_s",
+        ],
+        [vec![
+            D as f64,
+            ppw,
+            azimuth,
+            elevation,
+            outcome.predicted_ratio,
+            outcome.phase_speed_ratio,
+            outcome.amplitude_ratio,
+            outcome.wall_s,
+        ]],
+    )?;
+    Ok(nd::case_line(options, ppw, &outcome))
+}
+
+/// The anisotropy study (and the table with `--table`) in 2D or 3D.
+fn multi<const D: usize>(
+    options: &nd::Options,
+    args: &Args,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let start = Instant::now();
+    let dir = common::out_dir(&args.out)?;
+    let line = nd::anisotropy::<D>(options, &dir)?;
+    if args.table {
+        for l in nd::table::<D>(options, &dir)? {
+            println!("{l}");
+        }
+    }
+    println!("wrote {}", dir.display());
+    Ok(format!(
+        "{line} wall_s={:.3}",
+        start.elapsed().as_secs_f64()
+    ))
+}
+
+/// The 1D sweep over points per wavelength.
+fn sweep_1d(args: &Args, h_ratio: f64) -> ExitCode {
     let scheme = Scheme {
         kernel: args.kernel,
         correction: args.correction,
@@ -201,14 +333,14 @@ fn main() -> ExitCode {
     for ppw in PPW {
         let case = WaveCase {
             ppw,
-            h_ratio: args.h_ratio,
+            h_ratio,
             courant: args.courant,
             periods: 2.0,
             window: 4.0,
         };
         let predicted = scheme.kernel_value(Predict {
             ppw,
-            h_ratio: args.h_ratio,
+            h_ratio,
             courant: args.courant,
             corrected: args.correction == CorrectionName::Kgc,
             leap_frog: args.integrator == IntegratorName::LeapFrog,
@@ -225,7 +357,7 @@ fn main() -> ExitCode {
         }
     }
     if args.table {
-        match write_table(&args) {
+        match write_table(args) {
             Ok(lines) => lines.iter().for_each(|l| println!("{l}")),
             Err(e) => {
                 eprintln!("error: {e}");
@@ -248,7 +380,7 @@ fn main() -> ExitCode {
         )?;
         let label = format!(
             "{:?}, h/dx {}, {:?}, {:?}",
-            args.kernel, args.h_ratio, args.correction, args.integrator
+            args.kernel, h_ratio, args.correction, args.integrator
         );
         Plot::new(
             format!("Phase speed: {label}"),

@@ -101,7 +101,7 @@ struct Outcome {
 /// Runs the pipe with whatever parts the command line chose.
 struct RunPipe<'a>(&'a Pipe1d);
 
-impl SchemeVisitor for RunPipe<'_> {
+impl SchemeVisitor<1> for RunPipe<'_> {
     type Output = sph_acoustics::Result<Outcome>;
     fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
     where

@@ -1,9 +1,12 @@
 //! Dispersion and convergence of the smooth travelling wave (the `dispersion` and
-//! `convergence` examples at a few resolutions).
+//! `convergence` examples at a few resolutions), and of plane waves in 2D and 3D.
 
 #[allow(dead_code)]
 #[path = "../examples/common/wave_1d.rs"]
 mod wave_1d;
+#[allow(dead_code)]
+#[path = "../examples/common/wave_nd.rs"]
+mod wave_nd;
 
 use sph_acoustics::*;
 use wave_1d::{predicted_ratio, run_wave, WaveCase};
@@ -50,6 +53,67 @@ fn simulation_matches_the_lattice_analysis() {
         (o.phase_speed_ratio - predicted).abs() < 1e-4,
         "{} vs {predicted}",
         o.phase_speed_ratio
+    );
+}
+
+/// Plane waves in periodic boxes off the axes, in 2D (standard and corrected) and 3D
+/// (along the body diagonal): the simulated phase speed equals the lattice analysis of
+/// the box's wave vector to 1e-4 (measured 2e-5 to 4e-5).
+#[test]
+fn plane_waves_in_2d_and_3d_match_the_lattice_analysis() {
+    fn case<const D: usize>(
+        ppw: f64,
+        h_ratio: f64,
+        direction: [f64; D],
+        corrected: bool,
+    ) -> wave_nd::PlaneWaveCase<D> {
+        wave_nd::PlaneWaveCase {
+            ppw,
+            direction,
+            h_ratio,
+            courant: 0.1,
+            periods: 1.0,
+            corrected,
+            leap_frog: true,
+        }
+    }
+    let thirty = wave_nd::direction::<2>(30.0, 0.0);
+    let o = wave_nd::run_plane_wave(
+        case(10.0, 2.0, thirty, false),
+        CubicSpline,
+        standard(),
+        LeapFrog::new(),
+    )
+    .unwrap();
+    assert!(
+        (o.phase_speed_ratio - o.predicted_ratio).abs() < 1e-4,
+        "{o:?}"
+    );
+    assert!(o.predicted_ratio < 0.8, "{o:?}"); // a short wave: standard SPH is slow
+    let o = wave_nd::run_plane_wave(
+        case(10.0, 1.3, thirty, true),
+        WendlandC4,
+        corrected(),
+        LeapFrog::new(),
+    )
+    .unwrap();
+    assert!(
+        (o.phase_speed_ratio - o.predicted_ratio).abs() < 1e-4,
+        "{o:?}"
+    );
+    let diagonal = [1.0 / 3.0_f64.sqrt(); 3];
+    let o = wave_nd::run_plane_wave(
+        case(8.0, 1.3, diagonal, false),
+        CubicSpline,
+        standard(),
+        LeapFrog::new(),
+    )
+    .unwrap();
+    let (azimuth, elevation) = wave_nd::angles(&o.k);
+    assert!((azimuth - 45.0).abs() < 1e-9 && (elevation - 35.264).abs() < 1e-3);
+    assert!(
+        (o.phase_speed_ratio - o.predicted_ratio).abs() < 1e-4,
+        "{o:?}"
     );
 }
 

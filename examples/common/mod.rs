@@ -7,6 +7,7 @@
 pub mod plot;
 pub mod schemes;
 pub mod wave_1d;
+pub mod wave_nd;
 
 use std::error::Error;
 use std::fs;

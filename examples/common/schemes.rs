@@ -59,15 +59,15 @@ pub enum IntegratorName {
 
 /// Something to do with a fully typed scheme: `visit` is monomorphised for every
 /// combination, so the hot loops see concrete types.
-pub trait SchemeVisitor {
+pub trait SchemeVisitor<const D: usize> {
     /// What the visit returns.
     type Output;
     /// Called once with the chosen parts.
     fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Self::Output
     where
-        K: Kernel<f64, 1> + Copy,
-        E: AcousticEquations<f64, 1>,
-        I: Integrator<f64, 1>;
+        K: Kernel<f64, D> + Copy,
+        E: AcousticEquations<f64, D>,
+        I: Integrator<f64, D>;
 }
 
 /// The parts named on the command line, for a medium `rho0`, `c0`.
@@ -85,7 +85,12 @@ pub struct Scheme {
 
 impl Scheme {
     /// Builds the parts and calls `visitor` with them.
-    pub fn dispatch<V: SchemeVisitor>(&self, rho0: f64, c0: f64, visitor: V) -> Result<V::Output> {
+    pub fn dispatch<const D: usize, V: SchemeVisitor<D>>(
+        &self,
+        rho0: f64,
+        c0: f64,
+        visitor: V,
+    ) -> Result<V::Output> {
         match self.kernel {
             KernelName::Cubic => self.with_kernel(rho0, c0, CubicSpline, visitor),
             KernelName::WendlandC2 => self.with_kernel(rho0, c0, WendlandC2, visitor),
@@ -94,7 +99,7 @@ impl Scheme {
         }
     }
 
-    fn with_kernel<K: Kernel<f64, 1> + Copy, V: SchemeVisitor>(
+    fn with_kernel<const D: usize, K: Kernel<f64, D> + Copy, V: SchemeVisitor<D>>(
         &self,
         rho0: f64,
         c0: f64,
@@ -120,7 +125,7 @@ impl Scheme {
     }
 
     /// Runs `f` with the kernel alone (for analyses that need no simulation).
-    pub fn kernel_value<R>(&self, f: impl KernelFn<R>) -> R {
+    pub fn kernel_value<const D: usize, R>(&self, f: impl KernelFn<D, R>) -> R {
         match self.kernel {
             KernelName::Cubic => f.call(&CubicSpline),
             KernelName::WendlandC2 => f.call(&WendlandC2),
@@ -131,7 +136,7 @@ impl Scheme {
 }
 
 /// A function generic over the kernel, for [`Scheme::kernel_value`].
-pub trait KernelFn<R> {
+pub trait KernelFn<const D: usize, R> {
     /// Called with the chosen kernel.
-    fn call<K: Kernel<f64, 1>>(self, kernel: &K) -> R;
+    fn call<K: Kernel<f64, D>>(self, kernel: &K) -> R;
 }

@@ -135,10 +135,12 @@ where
     })
 }
 
-/// The phase-speed ratio predicted by the lattice analysis: the semi-discrete frequency
-/// `w = c0 K(k)` with `K(k) = -2 dx sum_{j>0} W'(j dx) sin(k j dx)` (standard SPH) or
-/// `K / M`, `M = -2 dx sum_{j>0} j dx W'(j dx)`, (kernel gradient correction), then the
-/// leap-frog's `sin(w~ dt / 2) = w dt / 2`.
+/// The phase-speed ratio predicted by the lattice analysis
+/// ([`lattice_phase_speed`](sph_acoustics::stability::lattice_phase_speed)): the
+/// semi-discrete frequency `w = c0 K(k)` with `K(k) = -2 dx sum_{j>0} W'(j dx) sin(k j dx)`
+/// (standard SPH) or `K / M`, `M = -2 dx sum_{j>0} j dx W'(j dx)`, (kernel gradient
+/// correction), then the leap-frog's `sin(w~ dt / 2) = w dt / 2`. NaN above the
+/// leap-frog's limit.
 pub fn predicted_ratio<K: Kernel<f64, 1>>(
     kernel: &K,
     ppw: f64,
@@ -148,25 +150,14 @@ pub fn predicted_ratio<K: Kernel<f64, 1>>(
     leap_frog: bool,
 ) -> f64 {
     let dx = 1.0 / ppw;
-    let h = h_ratio * dx;
-    let k = 2.0 * PI;
-    let reach = (kernel.support_radius(h) / dx).ceil() as i64 + 1;
-    let (mut big_k, mut moment) = (0.0, 0.0);
-    for j in 1..=reach {
-        let r = j as f64 * dx;
-        let dwdr = kernel.dw_dr(r, h);
-        big_k -= 2.0 * dx * dwdr * (k * r).sin();
-        moment -= 2.0 * dx * dwdr * r;
-    }
-    if corrected {
-        big_k /= moment;
-    }
-    let dt = courant * h;
-    let omega = big_k; // c0 = 1
-    let omega_numerical = if leap_frog {
-        2.0 / dt * (omega * dt / 2.0).asin()
-    } else {
-        omega
-    };
-    omega_numerical / k
+    let k = 2.0 * PI; // wavelength 1
+    sph_acoustics::stability::lattice_phase_speed::<f64, 1, K>(
+        kernel,
+        h_ratio * dx,
+        dx,
+        [k],
+        corrected,
+        leap_frog.then_some(courant),
+    )
+    .unwrap_or(f64::NAN)
 }

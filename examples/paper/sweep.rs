@@ -218,7 +218,7 @@ pub fn thread_cpu_s() -> Option<f64> {
 /// Runs the pipe with the parts a [`Case`] names.
 struct Simulate<'a>(&'a Pipe1d);
 
-impl SchemeVisitor for Simulate<'_> {
+impl SchemeVisitor<1> for Simulate<'_> {
     type Output = Outcome;
     fn visit<K, E, I>(self, kernel: K, equations: E, integrator: I) -> Outcome
     where

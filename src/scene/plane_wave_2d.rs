@@ -11,7 +11,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
 use crate::source::NoSource;
-use crate::stability::lattice_symbol;
+use crate::stability::lattice_phase_speed;
 
 /// A plane wave `p = pA sin(k . x - omega t)` travelling at `angle_deg` from the x axis
 /// through a box periodic along both axes; strictly linear acoustics (fixed particles,
@@ -24,7 +24,7 @@ use crate::stability::lattice_symbol;
 /// meets a boundary; an axis the wave does not vary along gets the fewest particles a
 /// periodic box allows. The phase is followed step by step from the field's projection
 /// on `sin(k.x)` and `cos(k.x)` and compared with the lattice analysis
-/// ([`lattice_symbol`] and the leap-frog's `sin(omega dt/2)`).
+/// ([`lattice_phase_speed`]: the lattice symbol and the leap-frog's `sin(omega dt/2)`).
 ///
 /// ```
 /// use sph_acoustics::scene::PlaneWave2d;
@@ -222,13 +222,14 @@ impl PlaneWave2d {
             sum_sq += (p - exact).powi(2);
             field.push((x[0], x[1], p));
         }
-        let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, dx, k);
-        let omega_semi = c0 * (g[0] * g[0] + g[1] * g[1]).sqrt();
-        let omega_leap_frog = 2.0 / stats.dt * (omega_semi * stats.dt / 2.0).asin();
+        let courant = c0 * stats.dt / h;
+        let predicted_ratio =
+            lattice_phase_speed::<f64, 2, _>(&CubicSpline, h, dx, k, false, Some(courant))
+                .unwrap_or(f64::NAN);
         Ok(PlaneWave2dOutcome {
             rel_err: (sum_sq / n as f64).sqrt() / amplitude,
             phase_speed_ratio: phase / (omega * t),
-            predicted_ratio: omega_leap_frog / omega,
+            predicted_ratio,
             amplitude_ratio,
             angle_deg: ky.atan2(kx).to_degrees(),
             k,
