@@ -202,8 +202,8 @@ fn main() -> std::result::Result<(), Box<dyn StdError>> {
 
     // Limits from the analysis.
     println!("### Predicted limits (Courant number C = c0 dt / h)\n");
-    println!("| h/dx | neighbours | h lambda_max | k_max dx | LF lattice | LF pipe (dx 0.1) | PC, factor 2 over 1e3 steps | PC, over 1e4 steps |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| h/dx | neighbours | h lambda_max | k_max dx | LF lattice | LF pipe (dx 0.1), converged | LF pipe, builder's first estimate | PC, factor 2 over 1e3 steps | PC, over 1e4 steps |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let pc_1e3 = stable_omega_dt(
         predictor_corrector_amplification,
         GrowthBudget::over_steps(1e3),
@@ -220,26 +220,37 @@ fn main() -> std::result::Result<(), Box<dyn StdError>> {
             h_ratio: ratio,
             ..coarse()
         };
-        let scene = pipe
-            .build_checked::<f64, _, _, _>(
-                CubicSpline,
-                AllPairs,
-                LeapFrog::new(),
-                StabilityCheck::Default,
-            )?
+        let mut sim = pipe.build_checked::<f64, _, _, _>(
+            CubicSpline,
+            AllPairs,
+            LeapFrog::new(),
+            StabilityCheck::Default,
+        )?;
+        let to_courant = pipe.c0 / pipe.h();
+        let first = sim
             .stability_limit()
-            .map(|l| l.dt_max * pipe.c0 / pipe.h())
+            .map(|l| l.dt_max * to_courant)
+            .unwrap_or(f64::NAN);
+        // The converged estimate (100 iterations, with the builder's last margin).
+        let scene = sim
+            .stability_limit()
+            .map(|l| {
+                (1.0 - sph_acoustics::stability::LIMIT_MARGIN) * l.omega_dt_max
+                    / sim.estimate_max_frequency(100)
+                    * to_courant
+            })
             .unwrap_or(f64::NAN);
         if ratio == 3.25 {
             lf_limit_c = scene;
         }
         println!(
-            "| {ratio} | {} | {:.5} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |",
+            "| {ratio} | {} | {:.5} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |",
             s.neighbours,
             s.h_lambda_max,
             s.k_max[0],
             lf / s.h_lambda_max,
             scene,
+            first,
             pc_1e3 / s.h_lambda_max,
             pc_1e4 / s.h_lambda_max
         );
