@@ -82,10 +82,12 @@ fn run(args: &Args, dx: f64) -> Result<(PointSourceOutcome, f64)> {
         (2, KernelName::WendlandC2) => case.run_2d_with::<f64, _>(WendlandC2),
         (2, KernelName::WendlandC4) => case.run_2d_with::<f64, _>(WendlandC4),
         (2, KernelName::Quintic) => case.run_2d_with::<f64, _>(QuinticSpline),
+        (2, KernelName::Cubic4) => case.run_2d_with::<f64, _>(FourthOrder::new(CubicSpline)),
         (_, KernelName::Cubic) => case.run_3d_with::<f64, _>(CubicSpline),
         (_, KernelName::WendlandC2) => case.run_3d_with::<f64, _>(WendlandC2),
         (_, KernelName::WendlandC4) => case.run_3d_with::<f64, _>(WendlandC4),
         (_, KernelName::Quintic) => case.run_3d_with::<f64, _>(QuinticSpline),
+        (_, KernelName::Cubic4) => case.run_3d_with::<f64, _>(FourthOrder::new(CubicSpline)),
     }?;
     Ok((outcome, start.elapsed().as_secs_f64()))
 }

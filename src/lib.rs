@@ -95,7 +95,7 @@ pub use equations::{
 };
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
-pub use kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4};
+pub use kernel::{CubicSpline, FourthOrder, Kernel, QuinticSpline, WendlandC2, WendlandC4};
 pub use lattice::{LatticeScene, Region, SceneParts};
 pub use metrics::ErrorNorms;
 pub use neighbor::{permuted, spatial_order, GradientStorage, AUTO_STORED_MAX_BYTES};

@@ -15,6 +15,9 @@ pub enum KernelName {
     WendlandC4,
     /// Quintic spline, support 3h.
     Quintic,
+    /// The cubic spline made fourth order (`FourthOrder<CubicSpline>`: zero second
+    /// moment, a negative outer lobe), support 2h.
+    Cubic4,
 }
 
 /// Corrections of the SPH operators.
@@ -34,6 +37,7 @@ impl KernelName {
             KernelName::WendlandC2 => "wendland-c2",
             KernelName::WendlandC4 => "wendland-c4",
             KernelName::Quintic => "quintic",
+            KernelName::Cubic4 => "cubic4",
         }
     }
 }
@@ -96,6 +100,9 @@ impl Scheme {
             KernelName::WendlandC2 => self.with_kernel(rho0, c0, WendlandC2, visitor),
             KernelName::WendlandC4 => self.with_kernel(rho0, c0, WendlandC4, visitor),
             KernelName::Quintic => self.with_kernel(rho0, c0, QuinticSpline, visitor),
+            KernelName::Cubic4 => {
+                self.with_kernel(rho0, c0, FourthOrder::new(CubicSpline), visitor)
+            }
         }
     }
 
@@ -131,6 +138,7 @@ impl Scheme {
             KernelName::WendlandC2 => f.call(&WendlandC2),
             KernelName::WendlandC4 => f.call(&WendlandC4),
             KernelName::Quintic => f.call(&QuinticSpline),
+            KernelName::Cubic4 => f.call(&FourthOrder::new(CubicSpline)),
         }
     }
 }

@@ -317,6 +317,7 @@ pub fn table<const D: usize>(options: &Options, dir: &Path) -> Result<Vec<String
         KernelName::WendlandC2,
         KernelName::WendlandC4,
         KernelName::Quintic,
+        KernelName::Cubic4,
     ]
     .into_iter()
     .enumerate()

@@ -14,10 +14,12 @@
 
 pub mod checks;
 mod cubic_spline;
+mod fourth_order;
 mod quintic_spline;
 mod wendland;
 
 pub use cubic_spline::CubicSpline;
+pub use fourth_order::FourthOrder;
 pub use quintic_spline::QuinticSpline;
 pub use wendland::{WendlandC2, WendlandC4};
 
