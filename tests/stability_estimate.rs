@@ -2,7 +2,7 @@
 //! operator) against the full estimate (100 Lanczos iterations, converged from below) on
 //! the kinds of scene the crate ships: the pipe, free 2D and 3D lattices (whose corners
 //! and edges carry the fastest modes), driven regions, mirror walls, periodic boxes and
-//! other kernels. The limit it reports must never be above the full estimate's and must
+//! other kernels (the fourth-order cubic spline included). The limit it reports must never be above the full estimate's and must
 //! be within 5% of it: `omega_full <= omega_upper <= omega_full / 0.95`.
 
 use sph_acoustics::lattice::{LatticeScene, Region};
@@ -185,6 +185,13 @@ fn other_kernels() {
         .build()
         .unwrap();
     check("quintic", &mut quintic);
+    let mut fourth_order = scene()
+        .builder(strict(), NoSource, 2.0 * dx, 0.05 * h / 340.0)
+        .unwrap()
+        .kernel(FourthOrder::new(CubicSpline))
+        .build()
+        .unwrap();
+    check("fourth-order cubic", &mut fourth_order);
 }
 
 /// A step between the first estimate's limit and its lower bound's is settled by the
