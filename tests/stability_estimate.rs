@@ -2,8 +2,9 @@
 //! operator) against the full estimate (100 Lanczos iterations, converged from below) on
 //! the kinds of scene the crate ships: the pipe, free 2D and 3D lattices (whose corners
 //! and edges carry the fastest modes), driven regions, mirror walls, periodic boxes and
-//! other kernels (the fourth-order cubic spline included). The limit it reports must never be above the full estimate's and must
-//! be within 5% of it: `omega_full <= omega_upper <= omega_full / 0.95`.
+//! other kernels (the fourth-order cubic spline included). The limit it reports must
+//! never be above the full estimate's and must be within 5% of it:
+//! `omega_full <= omega_upper <= omega_full / 0.95`.
 
 use sph_acoustics::lattice::{LatticeScene, Region};
 use sph_acoustics::stability::BUILD_ITERATIONS;
