@@ -204,6 +204,10 @@ fn main() -> ExitCode {
         trim: !args.no_trim,
         ..Pipe1d::table1()
     };
+    // What the library knows makes the answer unreliable, before the run.
+    for warning in pipe.warnings() {
+        eprintln!("warning: {warning}");
+    }
     let scheme = Scheme {
         kernel: args.kernel,
         correction: args.correction,

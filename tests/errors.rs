@@ -395,3 +395,32 @@ fn runs_beyond_the_step_limit_are_refused() {
         "max_steps"
     );
 }
+
+/// A zero amplitude has no relative error norms: the pipe refuses it, naming it. An
+/// under-resolved pipe builds, and its warning says why the answer is unreliable.
+#[test]
+fn zero_amplitude_is_refused_and_warnings_explain_themselves() {
+    let zero = Pipe1d {
+        amplitude: 0.0,
+        ..Pipe1d::table1()
+    };
+    assert!(matches!(
+        zero.validate(),
+        Err(Error::InvalidParameter {
+            name: "amplitude",
+            ..
+        })
+    ));
+    let fast = Pipe1d {
+        omega: 1e9,
+        ..Pipe1d::table1()
+    };
+    assert!(fast.validate().is_ok());
+    let warnings = fast.warnings();
+    assert!(!warnings.is_empty());
+    assert!(
+        warnings[0].to_string().contains("points per wavelength"),
+        "{}",
+        warnings[0]
+    );
+}

@@ -157,7 +157,8 @@ impl Pipe1d {
     /// [`Error::InvalidParameter`]: `h_ratio < 0.5` (`h < dx/2`: the support `2h` holds no
     /// neighbour, nothing propagates), `dx` larger than the domain `[x_min, x_max]` (a
     /// source or propagation region without particles is [`Error::EmptyDomain`]), an
-    /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero), and more
+    /// amplitude `pA >= rho0 c0^2` (the density `rho0 + drho` would reach zero) or zero
+    /// (the error norms are relative to it), and more
     /// than [`MAX_PARTICLES`](Self::MAX_PARTICLES) particles. Large
     /// but possible amplitudes are a [`Warning`] ([`warnings`](Self::warnings)).
     pub fn validate(&self) -> Result<()> {
@@ -182,6 +183,13 @@ impl Pipe1d {
                 name: "dx",
                 value: self.dx,
                 reason: "more than 1e8 particles in [x_min, x_max]",
+            });
+        }
+        if self.amplitude == 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "amplitude",
+                value: self.amplitude,
+                reason: "zero: the error norms are relative to the amplitude",
             });
         }
         if self.amplitude.abs() >= self.rho0 * self.c0 * self.c0 {

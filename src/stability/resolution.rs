@@ -63,6 +63,33 @@ pub enum Warning {
     },
 }
 
+impl core::fmt::Display for Warning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Warning::UnderResolved {
+                points_per_wavelength,
+                threshold,
+            } => write!(
+                f,
+                "under-resolved: {points_per_wavelength:.3e} points per wavelength, below \
+                 {threshold}; the result is not a converged answer"
+            ),
+            Warning::FewNeighbours {
+                neighbours,
+                threshold,
+            } => write!(
+                f,
+                "few neighbours: {neighbours} per support, below {threshold}"
+            ),
+            Warning::LargeAmplitude { mach, threshold } => write!(
+                f,
+                "large amplitude: pA / (rho0 c0^2) = {mach:.3e}, above {threshold:.1e}: \
+                 past the linear regime"
+            ),
+        }
+    }
+}
+
 impl Resolution {
     /// The warnings for this resolution (empty when none applies), for a scene in `D`
     /// dimensions (the neighbour threshold scales like `MIN_NEIGHBOURS_1D^D`, a guess for
