@@ -88,15 +88,7 @@ fn write_table(args: &Args) -> Result<Vec<String>, Box<dyn std::error::Error>> {
         "|---|---|---|---|---|---|---|---|".to_string(),
     ];
     let mut rows = Vec::new();
-    for (k, kernel) in [
-        KernelName::Cubic,
-        KernelName::WendlandC2,
-        KernelName::WendlandC4,
-        KernelName::Quintic,
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    for (k, kernel) in KernelName::ALL.into_iter().enumerate() {
         for h_ratio in [1.3, 2.0, 2.6, 3.25, 4.0] {
             for (c, correction) in [CorrectionName::None, CorrectionName::Kgc]
                 .into_iter()

@@ -74,6 +74,7 @@ pub mod lattice;
 pub mod metrics;
 pub mod neighbor;
 pub mod particles;
+pub mod phase;
 pub mod probe;
 pub mod scalar;
 pub mod scene;
@@ -103,6 +104,7 @@ pub use neighbor::{
     AllPairs, CellList, Domain, NeighborList, NeighborSearch, Open, PairList, PeriodicBox,
 };
 pub use particles::{FieldsMut, Particles, Role};
+pub use phase::UnwrappedPhase;
 pub use probe::Probes;
 pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};

@@ -30,6 +30,15 @@ pub enum CorrectionName {
 }
 
 impl KernelName {
+    /// Every kernel, in the order of the tables.
+    pub const ALL: [KernelName; 5] = [
+        KernelName::Cubic,
+        KernelName::WendlandC2,
+        KernelName::WendlandC4,
+        KernelName::Quintic,
+        KernelName::Cubic4,
+    ];
+
     /// The command-line spelling.
     pub fn name(self) -> &'static str {
         match self {

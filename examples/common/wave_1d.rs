@@ -106,13 +106,10 @@ where
         ((-b).atan2(a), (a * a + b * b).sqrt())
     };
     // Follow the phase step by step, so that it unwraps however far it drifts.
-    let (mut phase, mut last, mut amplitude_ratio) = (0.0, 0.0, 1.0);
+    let (mut phase, mut amplitude_ratio) = (UnwrappedPhase::new(), 1.0);
     let stats = sim.run_with(t_end, |view| {
         let (wrapped, a) = project(view.particles);
-        let mut delta = wrapped - last;
-        delta -= (delta / (2.0 * PI)).round() * 2.0 * PI;
-        phase += delta;
-        last = wrapped;
+        phase.push(wrapped);
         amplitude_ratio = a;
         std::ops::ControlFlow::Continue(())
     })?;
@@ -125,7 +122,7 @@ where
         sum_sq += e * e;
         count += 1;
     }
-    let numerical_phase = phase;
+    let numerical_phase = phase.total();
     Ok(WaveOutcome {
         phase_speed_ratio: numerical_phase / exact_phase,
         amplitude_ratio,

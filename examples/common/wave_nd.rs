@@ -159,13 +159,10 @@ where
     };
     let omega = c0 * k_norm;
     let t_end = case.periods * 2.0 * PI / omega;
-    let (mut phase, mut last, mut amplitude_ratio) = (0.0, 0.0, 1.0);
+    let (mut phase, mut amplitude_ratio) = (UnwrappedPhase::new(), 1.0);
     let stats = sim.run_with(t_end, |view| {
         let (wrapped, a) = project(view.particles);
-        let mut delta = wrapped - last;
-        delta -= (delta / (2.0 * PI)).round() * 2.0 * PI;
-        phase += delta;
-        last = wrapped;
+        phase.push(wrapped);
         amplitude_ratio = a;
         ControlFlow::Continue(())
     })?;
@@ -180,7 +177,7 @@ where
     };
     Ok(PlaneWaveOutcome {
         k,
-        phase_speed_ratio: phase / (omega * t),
+        phase_speed_ratio: phase.total() / (omega * t),
         predicted_ratio,
         amplitude_ratio,
         particles: n,

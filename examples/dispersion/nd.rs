@@ -312,16 +312,7 @@ pub fn table<const D: usize>(options: &Options, dir: &Path) -> Result<Vec<String
     rule += "---|";
     let mut lines = vec![header, rule];
     let mut rows = Vec::new();
-    for (k, kernel) in [
-        KernelName::Cubic,
-        KernelName::WendlandC2,
-        KernelName::WendlandC4,
-        KernelName::Quintic,
-        KernelName::Cubic4,
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    for (k, kernel) in KernelName::ALL.into_iter().enumerate() {
         for h_ratio in [1.3, 2.0, 3.0] {
             for (c, correction) in [CorrectionName::None, CorrectionName::Kgc]
                 .into_iter()

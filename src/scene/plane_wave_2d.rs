@@ -8,6 +8,7 @@ use crate::error::{positive, Error, Result};
 use crate::kernel::CubicSpline;
 use crate::neighbor::{CellList, PeriodicBox};
 use crate::particles::{Particles, Role};
+use crate::phase::UnwrappedPhase;
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
 use crate::source::NoSource;
@@ -203,13 +204,10 @@ impl PlaneWave2d {
             )
         };
         let t_end = self.periods * 2.0 * PI / omega;
-        let (mut phase, mut last, mut amplitude_ratio) = (0.0, 0.0, 1.0);
+        let (mut phase, mut amplitude_ratio) = (UnwrappedPhase::new(), 1.0);
         let stats = sim.run_with(T::of(t_end), |view| {
             let (wrapped, a) = project(view.particles);
-            let mut delta = wrapped - last;
-            delta -= (delta / (2.0 * PI)).round() * 2.0 * PI;
-            phase += delta;
-            last = wrapped;
+            phase.push(wrapped);
             amplitude_ratio = a;
             ControlFlow::Continue(())
         })?;
@@ -228,7 +226,7 @@ impl PlaneWave2d {
                 .unwrap_or(f64::NAN);
         Ok(PlaneWave2dOutcome {
             rel_err: (sum_sq / n as f64).sqrt() / amplitude,
-            phase_speed_ratio: phase / (omega * t),
+            phase_speed_ratio: phase.total() / (omega * t),
             predicted_ratio,
             amplitude_ratio,
             angle_deg: ky.atan2(kx).to_degrees(),
