@@ -28,11 +28,9 @@ mod nd;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{
-    CorrectionName, IntegratorName, KernelFn, KernelName, Scheme, SchemeVisitor,
-};
-use common::wave_1d::{predicted_ratio, run_wave, WaveCase, WaveOutcome};
-use sph_acoustics::{AcousticEquations, Integrator, Kernel, Linearisation};
+use common::schemes::{CorrectionName, IntegratorName, KernelName, SchemeVisitor};
+use common::wave_1d::{run_wave, WaveCase, WaveOutcome};
+use sph_acoustics::{AcousticEquations, Integrator, Kernel};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -82,7 +80,10 @@ struct Args {
 
 /// Every kernel, h/dx and correction: phase speed at 10, 20, 40 points per wavelength and
 /// the long-wave limit from the analysis, and the simulated value at 20.
-fn write_table(args: &Args) -> Result<Vec<String>, Box<dyn std::error::Error>> {
+fn write_table(
+    args: &Args,
+    options: &nd::Options,
+) -> Result<Vec<String>, Box<dyn std::error::Error>> {
     let mut lines = vec![
         "| kernel | h/dx | correction | 10 ppw | 20 ppw | 20 ppw (simulated) | 40 ppw | long-wave limit |".to_string(),
         "|---|---|---|---|---|---|---|---|".to_string(),
@@ -94,21 +95,14 @@ fn write_table(args: &Args) -> Result<Vec<String>, Box<dyn std::error::Error>> {
                 .into_iter()
                 .enumerate()
             {
-                let scheme = Scheme {
+                let local = nd::Options {
                     kernel,
                     correction,
-                    integrator: args.integrator,
-                    linearisation: Linearisation::Strict,
+                    h_ratio,
+                    ..*options
                 };
-                let predict = |ppw: f64, courant: f64| {
-                    scheme.kernel_value(Predict {
-                        ppw,
-                        h_ratio,
-                        courant,
-                        corrected: correction == CorrectionName::Kgc,
-                        leap_frog: args.integrator == IntegratorName::LeapFrog,
-                    })
-                };
+                let scheme = local.scheme();
+                let predict = |ppw: f64| nd::predict::<1>(&local, ppw, [1.0]);
                 let case = WaveCase {
                     ppw: 20.0,
                     h_ratio,
@@ -122,11 +116,11 @@ fn write_table(args: &Args) -> Result<Vec<String>, Box<dyn std::error::Error>> {
                     .map(|o| o.phase_speed_ratio)
                     .unwrap_or(f64::NAN);
                 let values = [
-                    predict(10.0, args.courant),
-                    predict(20.0, args.courant),
+                    predict(10.0),
+                    predict(20.0),
                     simulated,
-                    predict(40.0, args.courant),
-                    predict(1e5, 1e-6),
+                    predict(40.0),
+                    nd::long_wave_limit::<1>(&local),
                 ];
                 lines.push(format!(
                     "| {kernel:?} | {h_ratio} | {correction:?} | {:.5} | {:.5} | {:.5} | {:.5} | {:.6} |",
@@ -171,27 +165,6 @@ impl SchemeVisitor<1> for Run {
     }
 }
 
-struct Predict {
-    ppw: f64,
-    h_ratio: f64,
-    courant: f64,
-    corrected: bool,
-    leap_frog: bool,
-}
-
-impl KernelFn<1, f64> for Predict {
-    fn call<K: Kernel<f64, 1>>(self, kernel: &K) -> f64 {
-        predicted_ratio(
-            kernel,
-            self.ppw,
-            self.h_ratio,
-            self.courant,
-            self.corrected,
-            self.leap_frog,
-        )
-    }
-}
-
 /// Points per wavelength in the table.
 const PPW: [f64; 14] = [
     4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 16.0, 20.0, 25.0, 32.0, 40.0, 50.0, 64.0, 100.0,
@@ -233,7 +206,7 @@ fn main() -> ExitCode {
         periods: args.periods,
     };
     let outcome = match (args.dim, args.ppw) {
-        (1, None) => return sweep_1d(&args, h_ratio),
+        (1, None) => return sweep_1d(&args, &options),
         (1, Some(ppw)) => single::<1>(&options, &args, ppw),
         (2, Some(ppw)) => single::<2>(&options, &args, ppw),
         (_, Some(ppw)) => single::<3>(&options, &args, ppw),
@@ -309,13 +282,8 @@ fn multi<const D: usize>(
 }
 
 /// The 1D sweep over points per wavelength.
-fn sweep_1d(args: &Args, h_ratio: f64) -> ExitCode {
-    let scheme = Scheme {
-        kernel: args.kernel,
-        correction: args.correction,
-        integrator: args.integrator,
-        linearisation: Linearisation::Strict,
-    };
+fn sweep_1d(args: &Args, options: &nd::Options) -> ExitCode {
+    let (scheme, h_ratio) = (options.scheme(), options.h_ratio);
     let start = Instant::now();
     let mut rows = Vec::new();
     println!(
@@ -330,13 +298,7 @@ fn sweep_1d(args: &Args, h_ratio: f64) -> ExitCode {
             periods: 2.0,
             window: 4.0,
         };
-        let predicted = scheme.kernel_value(Predict {
-            ppw,
-            h_ratio,
-            courant: args.courant,
-            corrected: args.correction == CorrectionName::Kgc,
-            leap_frog: args.integrator == IntegratorName::LeapFrog,
-        });
+        let predicted = nd::predict::<1>(options, ppw, [1.0]);
         match scheme.dispatch(1.0, 1.0, Run(case)).and_then(|r| r) {
             Ok(o) => {
                 println!(
@@ -349,7 +311,7 @@ fn sweep_1d(args: &Args, h_ratio: f64) -> ExitCode {
         }
     }
     if args.table {
-        match write_table(args) {
+        match write_table(args, options) {
             Ok(lines) => lines.iter().for_each(|l| println!("{l}")),
             Err(e) => {
                 eprintln!("error: {e}");

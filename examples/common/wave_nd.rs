@@ -190,13 +190,15 @@ where
 /// `elevation_deg` above it (only the components that exist in `D` dimensions: in 1D the
 /// x axis, in 2D the azimuth).
 pub fn direction<const D: usize>(angle_deg: f64, elevation_deg: f64) -> [f64; D] {
-    let (a, e) = (angle_deg.to_radians(), elevation_deg.to_radians());
+    // The angles that do not exist in `D` dimensions are zero.
+    let a = if D > 1 { angle_deg.to_radians() } else { 0.0 };
+    let e = if D > 2 {
+        elevation_deg.to_radians()
+    } else {
+        0.0
+    };
     let full = [a.cos() * e.cos(), a.sin() * e.cos(), e.sin()];
-    match D {
-        1 => core::array::from_fn(|_| 1.0),
-        2 => core::array::from_fn(|i| [a.cos(), a.sin()][i]),
-        _ => core::array::from_fn(|i| full[i]),
-    }
+    core::array::from_fn(|i| full[i])
 }
 
 /// Azimuth and elevation (degrees) of `k`.

@@ -26,8 +26,14 @@ pub struct Options {
 }
 
 impl Options {
-    fn scheme(&self) -> Scheme {
-        scheme(self.kernel, self.correction, self.integrator)
+    /// The scheme these options name (strictly linear).
+    pub fn scheme(&self) -> Scheme {
+        Scheme {
+            kernel: self.kernel,
+            correction: self.correction,
+            integrator: self.integrator,
+            linearisation: Linearisation::Strict,
+        }
     }
 
     fn case<const D: usize>(&self, ppw: f64, direction: [f64; D]) -> PlaneWaveCase<D> {
@@ -40,15 +46,6 @@ impl Options {
             corrected: self.correction == CorrectionName::Kgc,
             leap_frog: self.integrator == IntegratorName::LeapFrog,
         }
-    }
-}
-
-fn scheme(kernel: KernelName, correction: CorrectionName, integrator: IntegratorName) -> Scheme {
-    Scheme {
-        kernel,
-        correction,
-        integrator,
-        linearisation: Linearisation::Strict,
     }
 }
 
@@ -91,19 +88,27 @@ impl<const D: usize> KernelFn<D, f64> for Predict<D> {
     }
 }
 
-fn predict<const D: usize>(
-    options: &Options,
-    scheme: &Scheme,
-    ppw: f64,
-    direction: [f64; D],
-) -> f64 {
-    scheme.kernel_value(Predict {
+/// The lattice analysis of the scheme of `options` for the wave vector
+/// `2 pi direction` at `ppw` (wavelength 1), with the leap-frog's phase at the options'
+/// Courant number (the predictor-corrector's is left out: semi-discrete).
+pub fn predict<const D: usize>(options: &Options, ppw: f64, direction: [f64; D]) -> f64 {
+    options.scheme().kernel_value(Predict {
         ppw,
         h_ratio: options.h_ratio,
         direction,
-        corrected: scheme.correction == CorrectionName::Kgc,
-        // The analysis covers the leap-frog's phase; the predictor-corrector's is left out.
-        courant: (scheme.integrator == IntegratorName::LeapFrog).then_some(options.courant),
+        corrected: options.correction == CorrectionName::Kgc,
+        courant: (options.integrator == IntegratorName::LeapFrog).then_some(options.courant),
+    })
+}
+
+/// The lattice error alone: the semi-discrete speed of a very long wave along the axis.
+pub fn long_wave_limit<const D: usize>(options: &Options) -> f64 {
+    options.scheme().kernel_value(Predict {
+        ppw: 1e5,
+        h_ratio: options.h_ratio,
+        direction: direction::<D>(0.0, 0.0),
+        corrected: options.correction == CorrectionName::Kgc,
+        courant: None,
     })
 }
 
@@ -147,9 +152,14 @@ pub fn actual_ppw<const D: usize>(ppw: f64, k: &[f64; D]) -> f64 {
     ppw * 2.0 * PI / k.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
+/// Elevation (degrees) of the body diagonal (1, 1, 1) above the x-y plane.
+fn body_diagonal_elevation() -> f64 {
+    (1.0_f64 / 2.0_f64.sqrt()).atan().to_degrees()
+}
+
 /// Directions checked by simulation: (label, azimuth, elevation) in degrees.
 fn checked_directions(dim: usize) -> Vec<(&'static str, f64, f64)> {
-    let body = (1.0_f64 / 2.0_f64.sqrt()).atan().to_degrees();
+    let body = body_diagonal_elevation();
     let (two_one, two_one_one) = (
         0.5_f64.atan().to_degrees(),
         (1.0 / 5.0_f64.sqrt()).atan().to_degrees(),
@@ -175,14 +185,12 @@ fn checked_directions(dim: usize) -> Vec<(&'static str, f64, f64)> {
 /// wave vector each simulated, which the box rounds). Writes `anisotropy_{D}d.csv` and
 /// one PNG per resolution, `anisotropy_{D}d_{ppw}ppw.png`; returns the summary line.
 pub fn anisotropy<const D: usize>(options: &Options, dir: &Path) -> Result<String, Failure> {
-    let scheme = options.scheme();
-    let diagonal_elevation = (1.0_f64 / 2.0_f64.sqrt()).atan().to_degrees();
     let planes: Vec<(&str, f64)> = if D == 2 {
         vec![("", 0.0)]
     } else {
         vec![
             ("elevation 0", 0.0),
-            ("through the body diagonal", diagonal_elevation),
+            ("through the body diagonal", body_diagonal_elevation()),
         ]
     };
     let mut rows = Vec::new();
@@ -203,8 +211,7 @@ pub fn anisotropy<const D: usize>(options: &Options, dir: &Path) -> Result<Strin
         for (line, (plane, elevation)) in planes.iter().enumerate() {
             let points: Vec<(f64, f64)> = (0..=90)
                 .map(|a| {
-                    let value =
-                        predict::<D>(options, &scheme, ppw, direction(a as f64, *elevation));
+                    let value = predict::<D>(options, ppw, direction(a as f64, *elevation));
                     rows.push(vec![D as f64, ppw, a as f64, *elevation, value, f64::NAN]);
                     (a as f64, value)
                 })
@@ -298,7 +305,7 @@ pub fn anisotropy<const D: usize>(options: &Options, dir: &Path) -> Result<Strin
 pub fn table<const D: usize>(options: &Options, dir: &Path) -> Result<Vec<String>, Failure> {
     let directions: Vec<(&str, f64, f64)> = checked_directions(D)
         .into_iter()
-        .filter(|(label, _, _)| !label.starts_with("(2,1)") && *label != "(2,1,0)")
+        .filter(|(label, _, _)| !matches!(*label, "(2,1)" | "(2,1,0)"))
         .collect();
     let mut header = "| kernel | h/dx | correction |".to_string();
     let mut rule = "|---|---|---|".to_string();
@@ -318,7 +325,6 @@ pub fn table<const D: usize>(options: &Options, dir: &Path) -> Result<Vec<String
                 .into_iter()
                 .enumerate()
             {
-                let scheme = scheme(kernel, correction, IntegratorName::LeapFrog);
                 let local = Options {
                     kernel,
                     correction,
@@ -330,20 +336,12 @@ pub fn table<const D: usize>(options: &Options, dir: &Path) -> Result<Vec<String
                 let mut row = vec![D as f64, k as f64, h_ratio, c as f64];
                 for ppw in [10.0, 20.0, 40.0] {
                     for (_, azimuth, elevation) in &directions {
-                        let value =
-                            predict::<D>(&local, &scheme, ppw, direction(*azimuth, *elevation));
+                        let value = predict::<D>(&local, ppw, direction(*azimuth, *elevation));
                         line += &format!(" {value:.5} |");
                         row.push(value);
                     }
                 }
-                // The lattice error alone: the semi-discrete speed of a very long wave.
-                let long_wave = scheme.kernel_value(Predict {
-                    ppw: 1e5,
-                    h_ratio,
-                    direction: direction::<D>(0.0, 0.0),
-                    corrected: correction == CorrectionName::Kgc,
-                    courant: None,
-                });
+                let long_wave = long_wave_limit::<D>(&local);
                 line += &format!(" {long_wave:.6} |");
                 row.push(long_wave);
                 lines.push(line);

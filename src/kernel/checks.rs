@@ -131,6 +131,14 @@ fn unit_sphere_area<T: Real, const D: usize>() -> T {
 /// (960 panels of 5-point Gauss-Legendre on the radial integral). A correct kernel
 /// gives 1 to about machine precision of `T`.
 pub fn normalisation<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, h: T) -> T {
+    T::of(radial_moment::<T, D, K>(kernel, h, 0))
+}
+
+/// The moment $\int |\mathbf x|^n W(|\mathbf x|, h)\, d^D x$ (m^n) by the quadrature of
+/// [`normalisation`] (exact for polynomial pieces of degree up to 9 in `r` whose
+/// breakpoints fall on panel edges, as the shipped splines' do). `n = 0` is the
+/// normalisation; a kernel of second order has a positive second moment.
+pub fn radial_moment<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, h: T, n: i32) -> f64 {
     const NODES: [f64; 5] = [
         0.0,
         -0.538_469_310_105_683_1,
@@ -154,10 +162,10 @@ pub fn normalisation<T: Real, const D: usize, K: Kernel<T, D>>(kernel: &K, h: T)
         for (node, weight) in NODES.iter().zip(WEIGHTS) {
             let r = mid + 0.5 * width * node;
             let w = kernel.value(T::of(r), h).as_f64();
-            sum += weight * 0.5 * width * w * r.powi(D as i32 - 1);
+            sum += weight * 0.5 * width * w * r.powi(D as i32 - 1 + n);
         }
     }
-    T::of(sum) * unit_sphere_area::<T, D>()
+    sum * unit_sphere_area::<f64, D>()
 }
 
 /// The tolerances [`check_all`] uses for scalar type `T`, relative to the kernel's scale.

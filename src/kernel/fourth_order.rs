@@ -1,7 +1,7 @@
 //! Kernels whose second moment vanishes, built from any kernel: the smoothing error of
 //! an SPH sum falls from second to fourth order in `h`.
 
-use super::Kernel;
+use super::{checks, Kernel};
 use crate::scalar::Real;
 
 /// The kernel `W4(r, h) = (a_D - b_D q^2) W(r, h)`, `q = r / h`, of a base kernel `W`,
@@ -67,34 +67,10 @@ where
     }
 }
 
-/// `(a, b)` from the base kernel's moments in `D` dimensions, by composite Simpson
-/// quadrature of the radial integrals at `h = 1` over 3,000 intervals (the breakpoints
-/// of the shipped splines, at whole `q`, fall on nodes).
+/// `(a, b)` from the base kernel's moments in `D` dimensions at `h = 1`
+/// ([`checks::radial_moment`]).
 fn coefficients<const D: usize, K: Kernel<f64, D>>(base: &K) -> (f64, f64) {
-    let radius = base.support_radius(1.0);
-    let intervals = 3000;
-    let step = radius / intervals as f64;
-    let surface = match D {
-        1 => 2.0,
-        2 => 2.0 * core::f64::consts::PI,
-        _ => 4.0 * core::f64::consts::PI,
-    };
-    let mut moments = [0.0; 3];
-    for i in 0..=intervals {
-        let q = i as f64 * step;
-        let weight = if i == 0 || i == intervals {
-            1.0
-        } else if i % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        let f = weight * base.value(q, 1.0) * q.powi(D as i32 - 1);
-        moments[0] += f;
-        moments[1] += f * q * q;
-        moments[2] += f * q.powi(4);
-    }
-    let [m0, m2, m4] = moments.map(|m| m * surface * step / 3.0);
+    let [m0, m2, m4] = [0, 2, 4].map(|n| checks::radial_moment::<f64, D, K>(base, 1.0, n));
     let det = m0 * m4 - m2 * m2;
     (m4 / det, m2 / det)
 }
@@ -128,7 +104,8 @@ mod tests {
     use crate::kernel::{checks, CubicSpline, Kernel, QuinticSpline, WendlandC4};
     use crate::stability::lattice_phase_speed;
 
-    /// The second moment `S_D int r^2 W r^(D-1) dr`, by the midpoint rule.
+    /// The second moment, by the midpoint rule (independent of the quadrature the
+    /// coefficients come from).
     fn second_moment<const D: usize, K: Kernel<f64, D>>(kernel: &K, h: f64) -> f64 {
         let (radius, n) = (kernel.support_radius(h), 200_000);
         let surface = [

@@ -113,6 +113,7 @@ where
     let omega_dt_max = integrator_omega_dt(integrator, budget)?;
     // The cheap estimate first; a requested step between its limit and the lower bound's
     // (within a few per cent of the true limit) is settled by the longer estimates.
+    let checking = safety.check.budget().is_some();
     let mut level = 0;
     loop {
         let iterations = REFINEMENT[level];
@@ -149,7 +150,6 @@ where
             }
             None => dt,
         };
-        let checking = safety.check.budget().is_some();
         if !checking || dt.as_f64() <= dt_max {
             return Ok((dt, Some(limit)));
         }

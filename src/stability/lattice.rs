@@ -319,10 +319,12 @@ pub(crate) fn integrator_omega_dt<T: Real, const D: usize, I: Integrator<T, D>>(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use crate::CubicSpline;
+
     #[test]
     fn phase_speed_long_wave_limits_and_symmetry() {
-        use super::lattice_phase_speed;
-        use crate::kernel::{CubicSpline, WendlandC2};
+        use crate::kernel::WendlandC2;
         let (dx, h) = (0.1, 0.2);
         let k = 2.0 * core::f64::consts::PI / (2e5 * dx);
         // Long waves: the corrected operator is exact up to O((k h)^2), 1e-9 here.
@@ -358,9 +360,6 @@ mod tests {
             lattice_phase_speed::<f64, 1, _>(&CubicSpline, h, dx, [0.0], false, None).is_none()
         );
     }
-
-    use super::*;
-    use crate::CubicSpline;
 
     #[test]
     fn symbol_is_minus_k_for_long_waves() {

@@ -152,6 +152,13 @@ where
             fields.drho[i] = T::of(v[k] * factor);
         }
     };
+    // The irregularity of each neighbourhood: the acceleration of a uniform density.
+    set_density(&vec![1.0; fluid.len()], PROBE, system);
+    system.velocity_rate(&mut rate_u);
+    let irregularity: Vec<f64> = fluid
+        .iter()
+        .map(|&i| crate::scalar::norm_squared(&rate_u[i]).sqrt().as_f64())
+        .collect();
     let mut applications = 0;
     // w = -B v on the fluid particles.
     let mut apply = |v: &[f64], w: &mut [f64], system: &mut S| {
@@ -185,20 +192,6 @@ where
     };
 
     let m = fluid.len();
-    // The irregularity of each neighbourhood: the acceleration of a uniform density.
-    let irregularity: Vec<f64> = {
-        set_density(&vec![1.0; m], PROBE, system);
-        let mut acceleration = vec![[T::zero(); D]; n];
-        system.velocity_rate(&mut acceleration);
-        fluid
-            .iter()
-            .map(|&i| {
-                crate::scalar::norm_squared(&acceleration[i])
-                    .sqrt()
-                    .as_f64()
-            })
-            .collect()
-    };
     let mut q = start_vector(&irregularity);
     let norm = dot(&q, &q).sqrt();
     q.iter_mut().for_each(|x| *x /= norm);
