@@ -94,6 +94,7 @@ fn main() -> ExitCode {
         correction: args.correction,
         integrator: args.integrator,
         linearisation: Linearisation::Strict,
+        h_ratio: args.h_ratio,
     };
     // Geometric from 10 to 300 points per wavelength.
     let ppw: Vec<f64> = (0..11)

@@ -28,7 +28,7 @@ mod nd;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{CorrectionName, IntegratorName, KernelName, SchemeVisitor};
+use common::schemes::{CorrectionName, IntegratorName, KernelName, SchemeName, SchemeVisitor};
 use common::wave_1d::{run_wave, WaveCase, WaveOutcome};
 use sph_acoustics::{AcousticEquations, Integrator, Kernel};
 use std::path::PathBuf;
@@ -39,10 +39,15 @@ use std::time::Instant;
 #[derive(Debug, Parser)]
 #[command(long_about = None)]
 struct Args {
+    /// A complete scheme (kernel, correction, h/dx, Courant number); the flags below
+    /// override its parts. Without it: the cubic spline, no correction, C 0.1.
+    #[arg(long, value_enum)]
+    scheme: Option<SchemeName>,
     /// Smoothing kernel.
-    #[arg(long, value_enum, default_value_t = KernelName::Cubic)]
-    kernel: KernelName,
-    /// Smoothing length over spacing, h/dx (default 3.25 in 1D, the paper's; 2 in 2D and 3D).
+    #[arg(long, value_enum)]
+    kernel: Option<KernelName>,
+    /// Smoothing length over spacing, h/dx (default 3.25 in 1D, the paper's; 2 in 2D and
+    /// 3D; the scheme's with `--scheme`).
     #[arg(long, allow_negative_numbers = true)]
     h_ratio: Option<f64>,
     /// Dimension of the lattice: 1, 2 or 3.
@@ -61,14 +66,14 @@ struct Args {
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     periods: f64,
     /// Correction of the SPH operators.
-    #[arg(long, value_enum, default_value_t = CorrectionName::None)]
-    correction: CorrectionName,
+    #[arg(long, value_enum)]
+    correction: Option<CorrectionName>,
     /// Time integrator.
     #[arg(long, value_enum, default_value_t = IntegratorName::LeapFrog)]
     integrator: IntegratorName,
-    /// Courant number c0 dt / h.
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
-    courant: f64,
+    /// Courant number c0 dt / h (default 0.1; the scheme's with `--scheme`).
+    #[arg(long, allow_negative_numbers = true)]
+    courant: Option<f64>,
     /// Output folder.
     #[arg(long, default_value = "out/dispersion")]
     out: PathBuf,
@@ -106,7 +111,7 @@ fn write_table(
                 let case = WaveCase {
                     ppw: 20.0,
                     h_ratio,
-                    courant: args.courant,
+                    courant: options.courant,
                     periods: 2.0,
                     window: 4.0,
                 };
@@ -172,10 +177,21 @@ const PPW: [f64; 14] = [
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let h_ratio = args
-        .h_ratio
-        .unwrap_or(if args.dim == 1 { 3.25 } else { 2.0 });
-    if !(h_ratio.is_finite() && h_ratio > 0.0 && args.courant.is_finite() && args.courant > 0.0) {
+    let preset = args.scheme.unwrap_or(SchemeName::Standard);
+    let h_ratio = args.h_ratio.or(args.scheme.and_then(SchemeName::h_ratio));
+    let h_ratio = h_ratio.unwrap_or(if args.dim == 1 { 3.25 } else { 2.0 });
+    let courant = args
+        .courant
+        .or(args.scheme.and_then(SchemeName::courant))
+        .unwrap_or(0.1);
+    let kernel = args.kernel.unwrap_or(preset.kernel());
+    let correction = args.correction.unwrap_or(preset.correction());
+    let scheme_name = match args.scheme {
+        Some(s) if kernel == s.kernel() && correction == s.correction() => s.name(),
+        None if kernel == KernelName::Cubic && correction == CorrectionName::None => "standard",
+        _ => "custom",
+    };
+    if !(h_ratio.is_finite() && h_ratio > 0.0 && courant.is_finite() && courant > 0.0) {
         eprintln!("error: --h-ratio and --courant must be finite and > 0");
         return ExitCode::from(2);
     }
@@ -198,11 +214,12 @@ fn main() -> ExitCode {
         }
     }
     let options = nd::Options {
-        kernel: args.kernel,
-        correction: args.correction,
+        scheme_name,
+        kernel,
+        correction,
         integrator: args.integrator,
         h_ratio,
-        courant: args.courant,
+        courant,
         periods: args.periods,
     };
     let outcome = match (args.dim, args.ppw) {
@@ -294,7 +311,7 @@ fn sweep_1d(args: &Args, options: &nd::Options) -> ExitCode {
         let case = WaveCase {
             ppw,
             h_ratio,
-            courant: args.courant,
+            courant: options.courant,
             periods: 2.0,
             window: 4.0,
         };
@@ -334,7 +351,7 @@ fn sweep_1d(args: &Args, options: &nd::Options) -> ExitCode {
         )?;
         let label = format!(
             "{:?}, h/dx {}, {:?}, {:?}",
-            args.kernel, h_ratio, args.correction, args.integrator
+            options.kernel, h_ratio, options.correction, args.integrator
         );
         Plot::new(
             format!("Phase speed: {label}"),

@@ -213,6 +213,7 @@ fn main() -> ExitCode {
         correction: args.correction,
         integrator: args.integrator,
         linearisation: pipe.linearisation,
+        h_ratio: pipe.h_ratio,
     };
     let outcome = scheme
         .dispatch(pipe.rho0, pipe.c0, RunPipe(&pipe))

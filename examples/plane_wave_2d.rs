@@ -4,7 +4,17 @@
 //! ```text
 //! cargo run --release --example plane_wave_2d -- --dx 0.025 --angle-deg 30
 //! cargo run --release --example plane_wave_2d -- --convergence   # three spacings, fitted order
+//! cargo run --release --example plane_wave_2d -- --scheme standard
+//! cargo run --release --example plane_wave_2d -- --pareto        # error against wall time
 //! ```
+//!
+//! `--scheme fourth-order` (the default) runs the fourth-order kernel with the adjoint
+//! pair of corrected operators at h/dx 2 and c0 dt / dx = 0.3; `--scheme standard` the
+//! paper's standard SPH (cubic spline, h/dx 2, C 1). `--kernel`, `--h-ratio` and
+//! `--courant` override the scheme's parts. `--pareto` runs both schemes at 10 to 80
+//! points per wavelength (standard to 226) and writes `pareto.csv`/`pareto.png` (rel_err against wall
+//! time). `--jitter J` displaces every particle randomly by up to `J dx` along each
+//! axis (the scheme off the lattice; `--convergence` then gives its order there).
 //!
 //! The scene is `scene::PlaneWave2d` (tested in `tests/plane_wave_2d.rs`): a box
 //! `Lx x Ly` with `Lx = lambda / cos(theta)`, `Ly = lambda / sin(theta)` (rounded to
@@ -14,6 +24,7 @@
 //! cubic spline, cell-list search, leap-frog. The phase is followed step by step from
 //! the field's projection on `sin(k.x)` and `cos(k.x)`, and compared with the lattice
 //! analysis (`stability::lattice_symbol` and the leap-frog's `sin(w dt/2)`).
+//! The summary line names the scheme (`scheme=`).
 //! Writes `field.csv` and `field.png` (the pressure at the end) into `--out`; the last
 //! line is `rel_err=.. phase_speed_ratio=.. predicted_ratio=.. amplitude_ratio=..
 //! angle_deg=.. particles=.. steps=.. wall_s=..` (and `order=..` with `--convergence`).
@@ -21,8 +32,12 @@
 mod common;
 
 use clap::Parser;
+use common::plot::{Legend, Mark, Plot, Series};
+use common::schemes::{KernelName, SchemeName};
 use sph_acoustics::scene::PlaneWave2d;
-use sph_acoustics::Result;
+use sph_acoustics::{
+    CubicSpline, FourthOrder, LatticeTuned, QuinticSpline, Result, WendlandC2, WendlandC4,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -37,12 +52,25 @@ struct Args {
     /// Direction of travel, degrees from the x axis (0 to 90).
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     angle_deg: f64,
-    /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
-    h_ratio: f64,
-    /// Courant number c0 dt / h.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    courant: f64,
+    /// The scheme: kernel, operators, h/dx and time step.
+    #[arg(long, value_enum, default_value_t = SchemeName::FourthOrder)]
+    scheme: SchemeName,
+    /// Smoothing kernel (default: the scheme's).
+    #[arg(long, value_enum)]
+    kernel: Option<KernelName>,
+    /// Smoothing length over spacing, h/dx (default: the scheme's, 2 for standard).
+    #[arg(long, allow_negative_numbers = true)]
+    h_ratio: Option<f64>,
+    /// Courant number c0 dt / h (default: the scheme's, 1 for standard).
+    #[arg(long, allow_negative_numbers = true)]
+    courant: Option<f64>,
+    /// Random displacement of the particles from the lattice, a fraction of dx (0 to 0.25).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    jitter: f64,
+    /// Run both schemes at 10 to 80 points per wavelength (standard to 226): pareto.csv
+    /// and pareto.png.
+    #[arg(long)]
+    pareto: bool,
     /// Simulated time in wave periods.
     #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     periods: f64,
@@ -68,17 +96,57 @@ struct Outcome {
     dx: f64,
 }
 
-fn run(args: &Args, dx: f64) -> Result<Outcome> {
+/// The parts of one run.
+#[derive(Debug, Clone, Copy)]
+struct Choice {
+    scheme: SchemeName,
+    kernel: KernelName,
+    h_ratio: f64,
+    courant: f64,
+}
+
+impl Choice {
+    fn of(args: &Args, scheme: SchemeName) -> Self {
+        Choice {
+            scheme,
+            kernel: args.kernel.unwrap_or(scheme.kernel()),
+            h_ratio: args.h_ratio.or(scheme.h_ratio()).unwrap_or(2.0),
+            courant: args.courant.or(scheme.courant()).unwrap_or(1.0),
+        }
+    }
+
+    /// `scheme=` of the summary line: the scheme's name, or `custom` with another kernel.
+    fn name(&self) -> &'static str {
+        if self.kernel == self.scheme.kernel() {
+            self.scheme.name()
+        } else {
+            "custom"
+        }
+    }
+}
+
+fn run(args: &Args, choice: Choice, dx: f64) -> Result<Outcome> {
     let wave = PlaneWave2d {
         dx,
         angle_deg: args.angle_deg,
-        h_ratio: args.h_ratio,
-        courant: args.courant,
+        h_ratio: choice.h_ratio,
+        courant: choice.courant,
         periods: args.periods,
+        operators: choice.scheme.operators(),
+        jitter: args.jitter,
         ..PlaneWave2d::default()
     };
     let start = Instant::now();
-    let o = wave.run::<f64>()?;
+    let o = match choice.kernel {
+        KernelName::Cubic => wave.run_with::<f64, _>(CubicSpline),
+        KernelName::WendlandC2 => wave.run_with::<f64, _>(WendlandC2),
+        KernelName::WendlandC4 => wave.run_with::<f64, _>(WendlandC4),
+        KernelName::Quintic => wave.run_with::<f64, _>(QuinticSpline),
+        KernelName::Cubic4 => wave.run_with::<f64, _>(FourthOrder::new(CubicSpline)),
+        KernelName::CubicTuned => {
+            wave.run_with::<f64, _>(LatticeTuned::new(CubicSpline, choice.h_ratio)?)
+        }
+    }?;
     let wall_s = start.elapsed().as_secs_f64();
     Ok(Outcome {
         rel_err: o.rel_err,
@@ -96,16 +164,35 @@ fn run(args: &Args, dx: f64) -> Result<Outcome> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    let choice = Choice::of(&args, args.scheme);
     let checks = [
         ("--dx", args.dx > 0.0 && args.dx <= 0.25),
         ("--angle-deg", (0.0..=90.0).contains(&args.angle_deg)),
-        ("--h-ratio", args.h_ratio > 0.0 && args.h_ratio.is_finite()),
-        ("--courant", args.courant > 0.0 && args.courant.is_finite()),
+        (
+            "--h-ratio",
+            choice.h_ratio > 0.0 && choice.h_ratio.is_finite(),
+        ),
+        (
+            "--courant",
+            choice.courant > 0.0 && choice.courant.is_finite(),
+        ),
         ("--periods", args.periods > 0.0 && args.periods.is_finite()),
     ];
     if let Some((name, _)) = checks.iter().find(|(_, ok)| !ok) {
         eprintln!("error: {name} out of range (dx in (0, 0.25] m, angle in [0, 90] degrees, others finite and > 0)");
         return ExitCode::from(2);
+    }
+    if args.pareto {
+        return match pareto(&args) {
+            Ok(line) => {
+                println!("{line}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        };
     }
     let spacings: Vec<f64> = if args.convergence {
         vec![args.dx, args.dx / 2.0, args.dx / 4.0]
@@ -114,7 +201,7 @@ fn main() -> ExitCode {
     };
     let mut outcomes = Vec::new();
     for &dx in &spacings {
-        match run(&args, dx) {
+        match run(&args, choice, dx) {
             Ok(o) => {
                 println!(
                     "dx={dx} particles={} steps={} rel_err={:.4e} phase_speed_ratio={:.6} predicted_ratio={:.6} amplitude_ratio={:.6}",
@@ -164,8 +251,102 @@ fn main() -> ExitCode {
         String::new()
     };
     println!(
-        "rel_err={:.4e} phase_speed_ratio={:.6} predicted_ratio={:.6} amplitude_ratio={:.6} angle_deg={:.3} particles={} steps={} wall_s={:.3}{order}",
-        first.rel_err, first.phase_speed_ratio, first.predicted_ratio, first.amplitude_ratio, first.angle_deg, first.particles, first.steps, first.wall_s
+        "scheme={} kernel={} h_ratio={} courant={} rel_err={:.4e} phase_speed_ratio={:.6} predicted_ratio={:.6} amplitude_ratio={:.6} angle_deg={:.3} particles={} steps={} wall_s={:.3}{order}",
+        choice.name(), choice.kernel.name(), choice.h_ratio, choice.courant, first.rel_err, first.phase_speed_ratio, first.predicted_ratio, first.amplitude_ratio, first.angle_deg, first.particles, first.steps, first.wall_s
     );
     ExitCode::SUCCESS
+}
+
+/// Points per wavelength of the accuracy-per-second study: the fourth-order scheme's, and
+/// the standard scheme's (which needs more to reach 1%).
+const PARETO_PPW: [f64; 7] = [10.0, 14.0, 20.0, 28.0, 40.0, 57.0, 80.0];
+const PARETO_PPW_STANDARD: [f64; 10] = [
+    10.0, 14.0, 20.0, 28.0, 40.0, 57.0, 80.0, 113.0, 160.0, 226.0,
+];
+
+/// Both schemes over `PARETO_PPW`: `pareto.csv`, `pareto.png` and a summary line with the
+/// cheapest run of each scheme that reaches rel_err 1%.
+fn pareto(args: &Args) -> std::result::Result<String, Box<dyn std::error::Error>> {
+    let schemes = [SchemeName::Standard, SchemeName::FourthOrder];
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    let mut cheapest = Vec::new();
+    let mut slowest_standard = 0.0;
+    for (s, scheme) in schemes.into_iter().enumerate() {
+        let choice = Choice::of(args, scheme);
+        let mut points = Vec::new();
+        let mut best: Option<f64> = None;
+        let list: &[f64] = match scheme {
+            SchemeName::Standard => &PARETO_PPW_STANDARD,
+            SchemeName::FourthOrder => &PARETO_PPW,
+        };
+        for &ppw in list {
+            let o = run(args, choice, 1.0 / ppw)?;
+            println!(
+                "scheme={} ppw={ppw} rel_err={:.4e} wall_s={:.4} particles={} steps={}",
+                scheme.name(),
+                o.rel_err,
+                o.wall_s,
+                o.particles,
+                o.steps
+            );
+            rows.push(vec![
+                s as f64,
+                ppw,
+                o.rel_err,
+                o.wall_s,
+                o.particles as f64,
+                o.steps as f64,
+            ]);
+            points.push((o.wall_s, o.rel_err));
+            if o.rel_err <= 0.01 {
+                best = Some(best.map_or(o.wall_s, |b: f64| b.min(o.wall_s)));
+            }
+        }
+        if scheme == SchemeName::Standard {
+            slowest_standard = points.iter().fold(0.0, |m: f64, p| m.max(p.0));
+        }
+        series.push(Series::new(scheme.name(), points, Mark::LinePoints));
+        cheapest.push(best);
+    }
+    let dir = common::out_dir(&args.out)?;
+    common::write_csv(
+        &dir.join("pareto.csv"),
+        &[
+            "scheme_index",
+            "ppw",
+            "rel_err",
+            "wall_s",
+            "particles",
+            "steps",
+        ],
+        rows,
+    )?;
+    let mut plot = Plot::new(
+        format!(
+            "plane_wave_2d: error against wall time, {} periods at {} degrees",
+            args.periods, args.angle_deg
+        ),
+        "wall time (s)",
+        "rel_err",
+    );
+    for s in series {
+        plot = plot.with(s);
+    }
+    plot.log_log()
+        .legend_at(Legend::UpperRight)
+        .write_png(&dir.join("pareto.png"), 900, 600)?;
+    println!("wrote {}", dir.display());
+    let show = |v: Option<f64>| v.map_or("none".to_string(), |t| format!("{t:.4}"));
+    // Without a standard run at 1%, its slowest run bounds the speed-up from below.
+    let ratio = match (cheapest[0], cheapest[1]) {
+        (Some(a), Some(b)) => format!("{:.1}", a / b),
+        (None, Some(b)) => format!(">{:.0}", slowest_standard / b),
+        _ => "none".to_string(),
+    };
+    Ok(format!(
+        "wall_s_at_1pct_standard={} wall_s_at_1pct_fourth_order={} speedup_at_1pct={ratio}",
+        show(cheapest[0]),
+        show(cheapest[1])
+    ))
 }

@@ -22,7 +22,7 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::KernelName;
+use common::schemes::{KernelName, SchemeName};
 use sph_acoustics::scene::{PointSource, PointSourceOutcome};
 use sph_acoustics::*;
 use std::path::PathBuf;
@@ -36,15 +36,20 @@ struct Args {
     /// Dimension: 2 or 3.
     #[arg(long, allow_negative_numbers = true)]
     dim: i64,
-    /// Particle spacing dx (m); the wavelength is 1 m. Default 1/40 (2D), 1/16 (3D).
+    /// The scheme: kernel, operators, h/dx and time step.
+    #[arg(long, value_enum, default_value_t = SchemeName::FourthOrder)]
+    scheme: SchemeName,
+    /// Particle spacing dx (m); the wavelength is 1 m. Default for the fourth-order
+    /// scheme 1/20 (2D) and 1/12 (3D); for standard 1/40 (2D) and 1/16 (3D).
     #[arg(long, allow_negative_numbers = true)]
     dx: Option<f64>,
-    /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 1.3, allow_negative_numbers = true)]
-    h_ratio: f64,
-    /// Courant number c0 dt / h (above 1 the builder's stability estimate runs).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    courant: f64,
+    /// Smoothing length over spacing, h/dx (default: the scheme's; 1.3 for standard).
+    #[arg(long, allow_negative_numbers = true)]
+    h_ratio: Option<f64>,
+    /// Courant number c0 dt / h (default: the scheme's; 1 for standard, where the
+    /// builder's stability estimate runs above 1).
+    #[arg(long, allow_negative_numbers = true)]
+    courant: Option<f64>,
     /// Simulated time in wave periods.
     #[arg(long, default_value_t = 2.25, allow_negative_numbers = true)]
     periods: f64,
@@ -54,9 +59,9 @@ struct Args {
     /// Source radius a (m).
     #[arg(long, default_value_t = 0.35, allow_negative_numbers = true)]
     source_radius: f64,
-    /// Smoothing kernel (cubic or wendland-c4; the others work too).
-    #[arg(long, value_enum, default_value_t = KernelName::Cubic)]
-    kernel: KernelName,
+    /// Smoothing kernel (default: the scheme's).
+    #[arg(long, value_enum)]
+    kernel: Option<KernelName>,
     /// Also run at finer spacings and fit the order of rel_err: dx / 2^(1/2) and dx / 2
     /// in 2D, 0.8 dx and 0.64 dx in 3D (dx / 2 would take 8 times the particles).
     #[arg(long)]
@@ -66,28 +71,75 @@ struct Args {
     out: Option<PathBuf>,
 }
 
-fn run(args: &Args, dx: f64) -> Result<(PointSourceOutcome, f64)> {
+/// The parts of the run: the scheme and its overrides.
+#[derive(Debug, Clone, Copy)]
+struct Choice {
+    scheme: SchemeName,
+    kernel: KernelName,
+    h_ratio: f64,
+    courant: f64,
+}
+
+impl Choice {
+    fn of(args: &Args) -> Self {
+        let scheme = args.scheme;
+        Choice {
+            scheme,
+            kernel: args.kernel.unwrap_or(scheme.kernel()),
+            h_ratio: args.h_ratio.or(scheme.h_ratio()).unwrap_or(1.3),
+            courant: args.courant.or(scheme.courant()).unwrap_or(1.0),
+        }
+    }
+
+    /// `scheme=` of the summary line: the scheme's name, or `custom` with another kernel.
+    fn name(&self) -> &'static str {
+        if self.kernel == self.scheme.kernel() {
+            self.scheme.name()
+        } else {
+            "custom"
+        }
+    }
+
+    /// The default spacing (m) in `dim` dimensions.
+    fn dx(&self, dim: i64) -> f64 {
+        match (self.scheme, dim) {
+            (SchemeName::FourthOrder, 2) => 1.0 / 20.0,
+            (SchemeName::FourthOrder, _) => 1.0 / 12.0,
+            (SchemeName::Standard, 2) => 1.0 / 40.0,
+            (SchemeName::Standard, _) => 1.0 / 16.0,
+        }
+    }
+}
+
+fn run(args: &Args, choice: Choice, dx: f64) -> Result<(PointSourceOutcome, f64)> {
     let case = PointSource {
         dx,
-        h_ratio: args.h_ratio,
-        courant: args.courant,
+        h_ratio: choice.h_ratio,
+        courant: choice.courant,
+        operators: choice.scheme.operators(),
         periods: args.periods,
         source_radius: args.source_radius,
         ramp_periods: args.ramp_periods,
         ..PointSource::default()
     };
     let start = Instant::now();
-    let outcome = match (args.dim, args.kernel) {
+    let outcome = match (args.dim, choice.kernel) {
         (2, KernelName::Cubic) => case.run_2d_with::<f64, _>(CubicSpline),
         (2, KernelName::WendlandC2) => case.run_2d_with::<f64, _>(WendlandC2),
         (2, KernelName::WendlandC4) => case.run_2d_with::<f64, _>(WendlandC4),
         (2, KernelName::Quintic) => case.run_2d_with::<f64, _>(QuinticSpline),
         (2, KernelName::Cubic4) => case.run_2d_with::<f64, _>(FourthOrder::new(CubicSpline)),
+        (2, KernelName::CubicTuned) => {
+            case.run_2d_with::<f64, _>(LatticeTuned::new(CubicSpline, choice.h_ratio)?)
+        }
         (_, KernelName::Cubic) => case.run_3d_with::<f64, _>(CubicSpline),
         (_, KernelName::WendlandC2) => case.run_3d_with::<f64, _>(WendlandC2),
         (_, KernelName::WendlandC4) => case.run_3d_with::<f64, _>(WendlandC4),
         (_, KernelName::Quintic) => case.run_3d_with::<f64, _>(QuinticSpline),
         (_, KernelName::Cubic4) => case.run_3d_with::<f64, _>(FourthOrder::new(CubicSpline)),
+        (_, KernelName::CubicTuned) => {
+            case.run_3d_with::<f64, _>(LatticeTuned::new(CubicSpline, choice.h_ratio)?)
+        }
     }?;
     Ok((outcome, start.elapsed().as_secs_f64()))
 }
@@ -221,21 +273,18 @@ fn write_outputs(
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let dx = args.dx.unwrap_or(if args.dim == 2 {
-        1.0 / 40.0
-    } else {
-        1.0 / 16.0
-    });
+    let choice = Choice::of(&args);
+    let dx = args.dx.unwrap_or(choice.dx(args.dim));
     let checks = [
         ("--dim (2 or 3)", args.dim == 2 || args.dim == 3),
         ("--dx (in (0, 0.25] m)", dx > 0.0 && dx <= 0.25),
         (
             "--h-ratio (> 0)",
-            args.h_ratio > 0.0 && args.h_ratio.is_finite(),
+            choice.h_ratio > 0.0 && choice.h_ratio.is_finite(),
         ),
         (
             "--courant (> 0)",
-            args.courant > 0.0 && args.courant.is_finite(),
+            choice.courant > 0.0 && choice.courant.is_finite(),
         ),
         (
             "--periods (> 0)",
@@ -265,7 +314,7 @@ fn main() -> ExitCode {
     };
     let mut outcomes = Vec::new();
     for &dx in &spacings {
-        match run(&args, dx) {
+        match run(&args, choice, dx) {
             Ok((o, wall_s)) => {
                 println!(
                     "dx={dx:.5} particles={} steps={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} amp_err={:.3e} edge_p={:.2e} wall_s={wall_s:.3}",
@@ -300,7 +349,7 @@ fn main() -> ExitCode {
         String::new()
     };
     println!(
-        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} kernel={} particles={} steps={} wall_s={:.3}{order}",
+        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={} particles={} steps={} wall_s={:.3}{order}",
         first.dim,
         first.rel_err,
         first.decay_measured,
@@ -309,7 +358,10 @@ fn main() -> ExitCode {
         first.amp_err,
         first.edge_p,
         dx,
-        args.kernel.name(),
+        choice.name(),
+        choice.kernel.name(),
+        choice.h_ratio,
+        choice.courant,
         first.stats.particles,
         first.stats.steps,
         wall_s

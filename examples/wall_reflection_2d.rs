@@ -20,7 +20,11 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
+use common::schemes::{KernelName, SchemeName};
 use sph_acoustics::scene::{WallReflection2d, WallReflectionOutcome};
+use sph_acoustics::{
+    CubicSpline, FourthOrder, LatticeTuned, QuinticSpline, WendlandC2, WendlandC4,
+};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -36,12 +40,18 @@ struct Args {
     /// Particle spacing dx (m); the carrier wavelength is 1 m (at most 1/6 m).
     #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     dx: f64,
-    /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
-    h_ratio: f64,
-    /// Courant number c0 dt / h.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    courant: f64,
+    /// The scheme: kernel, operators, h/dx and time step.
+    #[arg(long, value_enum, default_value_t = SchemeName::FourthOrder)]
+    scheme: SchemeName,
+    /// Smoothing kernel (default: the scheme's).
+    #[arg(long, value_enum)]
+    kernel: Option<KernelName>,
+    /// Smoothing length over spacing, h/dx (default: the scheme's; 2 for standard).
+    #[arg(long, allow_negative_numbers = true)]
+    h_ratio: Option<f64>,
+    /// Courant number c0 dt / h (default: the scheme's; 1 for standard).
+    #[arg(long, allow_negative_numbers = true)]
+    courant: Option<f64>,
     /// Standard deviation of the packet's envelope (m), at least one wavelength.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     sigma: f64,
@@ -176,11 +186,13 @@ fn write_outputs(
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    let kernel = args.kernel.unwrap_or(args.scheme.kernel());
     let case = WallReflection2d {
         dx: args.dx,
         angle_deg: args.angle_deg,
-        h_ratio: args.h_ratio,
-        courant: args.courant,
+        h_ratio: args.h_ratio.or(args.scheme.h_ratio()).unwrap_or(2.0),
+        courant: args.courant.or(args.scheme.courant()).unwrap_or(1.0),
+        operators: args.scheme.operators(),
         sigma: args.sigma,
         lattice_angle_deg: args.lattice_angle_deg,
         ..WallReflection2d::default()
@@ -190,7 +202,17 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let start = Instant::now();
-    let o = match case.run::<f64>() {
+    let outcome = match kernel {
+        KernelName::Cubic => case.run_with::<f64, _>(CubicSpline),
+        KernelName::WendlandC2 => case.run_with::<f64, _>(WendlandC2),
+        KernelName::WendlandC4 => case.run_with::<f64, _>(WendlandC4),
+        KernelName::Quintic => case.run_with::<f64, _>(QuinticSpline),
+        KernelName::Cubic4 => case.run_with::<f64, _>(FourthOrder::new(CubicSpline)),
+        KernelName::CubicTuned => {
+            LatticeTuned::new(CubicSpline, case.h_ratio).and_then(|k| case.run_with::<f64, _>(k))
+        }
+    };
+    let o = match outcome {
         Ok(o) => o,
         Err(e) => {
             eprintln!("error: {e}");
@@ -203,7 +225,7 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     }
     println!(
-        "angle_measured={:.4} angle_incident={:.4} angle_lattice={:.4} angle_exact={} r_measured={:.9} r_exact={} scattered={:.3e} r_free={:.3e} group_speed_ratio={:.4} group_speed_lattice={:.4} travel_decay={:.4} lattice_angle={} dx={} particles={} steps={} wall_s={:.3}",
+        "angle_measured={:.4} angle_incident={:.4} angle_lattice={:.4} angle_exact={} r_measured={:.9} r_exact={} scattered={:.3e} r_free={:.3e} group_speed_ratio={:.4} group_speed_lattice={:.4} travel_decay={:.4} lattice_angle={} dx={} scheme={} kernel={} h_ratio={} courant={} particles={} steps={} wall_s={:.3}",
         o.angle_measured_deg,
         o.angle_incident_deg,
         o.angle_lattice_deg,
@@ -217,6 +239,14 @@ fn main() -> ExitCode {
         o.travel_decay,
         case.lattice_angle_deg,
         case.dx,
+        if kernel == args.scheme.kernel() {
+            args.scheme.name()
+        } else {
+            "custom"
+        },
+        kernel.name(),
+        case.h_ratio,
+        case.courant,
         o.particles,
         o.stats.steps,
         wall_s

@@ -88,15 +88,18 @@ pub mod vtk;
 pub use analytic::PipeSolution;
 pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
 pub use engine::{
-    evaluate_rates, Continuity, Momentum, Pair, PairContext, PairEngine, PairEquation,
-    ParticleState, RowContext,
+    evaluate_rates, Continuity, GeometryContext, ImagePartners, Momentum, Pair, PairContext,
+    PairEngine, PairEquation, ParticleState, RowContext,
 };
 pub use equations::{
-    AcousticEquations, CorrectedAcoustics, CorrectedSum, LinearAcoustics, Linearisation,
+    AcousticEquations, AdjointCorrectedAcoustics, CorrectedAcoustics, CorrectedSum,
+    LinearAcoustics, Linearisation, Operators,
 };
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};
-pub use kernel::{CubicSpline, FourthOrder, Kernel, QuinticSpline, WendlandC2, WendlandC4};
+pub use kernel::{
+    CubicSpline, FourthOrder, Kernel, LatticeTuned, QuinticSpline, WendlandC2, WendlandC4,
+};
 pub use lattice::{LatticeScene, Region, SceneParts};
 pub use metrics::ErrorNorms;
 pub use neighbor::{permuted, spatial_order, GradientStorage, AUTO_STORED_MAX_BYTES};

@@ -48,6 +48,16 @@ pub fn dot<T: Real, const D: usize>(a: &[T; D], b: &[T; D]) -> T {
     sum
 }
 
+/// Sum `a + b` of two `D`-vectors.
+#[inline(always)]
+pub fn add<T: Real, const D: usize>(a: &[T; D], b: &[T; D]) -> [T; D] {
+    let mut out = *a;
+    for k in 0..D {
+        out[k] = a[k] + b[k];
+    }
+    out
+}
+
 /// Difference `a - b` of two `D`-vectors.
 #[inline(always)]
 pub fn sub<T: Real, const D: usize>(a: &[T; D], b: &[T; D]) -> [T; D] {

@@ -32,7 +32,7 @@
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
-use crate::engine::{PairContext, PairEngine};
+use crate::engine::{GeometryContext, PairContext, PairEngine};
 use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
 use crate::integrator::{AcousticSystem, Integrator, LeapFrog};
@@ -262,6 +262,14 @@ where
         if !self.gradients_valid {
             self.pairs
                 .update_gradients(&self.kernel, self.h, &self.domain, self.particles.x());
+            self.equations.update_geometry(&GeometryContext {
+                kernel: &self.kernel,
+                h: self.h,
+                domain: &self.domain,
+                particles: &self.particles,
+                neighbors: &self.neighbors,
+                images: None,
+            });
             self.gradients_valid = true;
         }
     }

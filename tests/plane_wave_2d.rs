@@ -92,3 +92,51 @@ fn bad_parameters_are_errors() {
         assert!(bad.run::<f64>().is_err(), "{bad:?}");
     }
 }
+
+/// The fourth-order scheme (the lattice-tuned cubic spline at h/dx 1.3, the corrected
+/// gradient with its adjoint divergence, c0 dt / dx = 0.5) at 20 points per wavelength:
+/// the phase speed is the lattice analysis's and within 0.2% of c0, the amplitude is
+/// kept, and the error is below 2% (measured 0.0106; standard SPH at h/dx 2: 0.643).
+/// Off the lattice the adjoint divergence carries the zeroth-moment error of the
+/// disordered neighbourhoods: a jitter of 1% of dx raises the error tenfold.
+#[test]
+fn fourth_order_scheme_at_20_points_per_wavelength() {
+    use sph_acoustics::{CubicSpline, LatticeTuned, Operators};
+    let wave = PlaneWave2d {
+        dx: 0.05,
+        h_ratio: 1.3,
+        courant: 0.5 / 1.3,
+        operators: Operators::AdjointCorrected,
+        ..PlaneWave2d::default()
+    };
+    let kernel = LatticeTuned::new(CubicSpline, 1.3).unwrap();
+    let o = wave.run_with::<f64, _>(kernel).unwrap();
+    assert!(
+        (o.phase_speed_ratio - o.predicted_ratio).abs() < 1e-5,
+        "{}",
+        o.phase_speed_ratio
+    );
+    assert!(
+        (o.phase_speed_ratio - 1.0).abs() < 2e-3,
+        "{}",
+        o.phase_speed_ratio
+    );
+    assert!(
+        (o.amplitude_ratio - 1.0).abs() < 1e-4,
+        "{}",
+        o.amplitude_ratio
+    );
+    assert!(o.rel_err < 0.02, "{}", o.rel_err);
+    let jittered = PlaneWave2d {
+        jitter: 0.01,
+        ..wave
+    }
+    .run_with::<f64, _>(kernel)
+    .unwrap();
+    assert!(
+        jittered.rel_err > 5.0 * o.rel_err,
+        "{} {}",
+        jittered.rel_err,
+        o.rel_err
+    );
+}

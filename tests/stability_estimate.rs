@@ -32,6 +32,23 @@ where
     S: Source<f64, D>,
     B: sph_acoustics::neighbor::Domain<f64, D>,
 {
+    check_within(name, sim, 0.95)
+}
+
+/// [`check`] with the limit at least `accuracy` of the full estimate's.
+fn check_within<const D: usize, K, N, E, I, S, B>(
+    name: &str,
+    sim: &mut Simulation<f64, D, K, N, E, I, S, B>,
+    accuracy: f64,
+) -> f64
+where
+    K: Kernel<f64, D>,
+    N: NeighborSearch<f64, D>,
+    E: AcousticEquations<f64, D>,
+    I: Integrator<f64, D>,
+    S: Source<f64, D>,
+    B: sph_acoustics::neighbor::Domain<f64, D>,
+{
     let limit = sim
         .stability_limit()
         .expect("checked build records a limit");
@@ -48,8 +65,9 @@ where
         "{name}: the limit is above the full estimate's ({ratio})"
     );
     assert!(
-        ratio <= 1.0 / 0.95,
-        "{name}: the limit is more than 5% below ({ratio})"
+        ratio <= 1.0 / accuracy,
+        "{name}: the limit is more than {:.0}% below ({ratio})",
+        100.0 * (1.0 - accuracy)
     );
     ratio
 }
@@ -227,4 +245,92 @@ fn steps_near_the_limit_are_refined() {
     ));
     let limit = at(0.9 * first.dt_max).unwrap().stability_limit().unwrap();
     assert_eq!(limit.iterations, BUILD_ITERATIONS);
+}
+
+/// How close the cheap estimate comes for the lattice-tuned kernel with the adjoint
+/// corrected operators: its spectrum's top is a dense band of bulk modes, so the first
+/// estimate's residual is larger (measured: 2.2-4.4% below the full estimate, 5.9% on
+/// the free square); a step in between goes to the longer estimates.
+const ADJOINT_ACCURACY: f64 = 0.935;
+
+/// The recommended scheme (the lattice-tuned cubic spline with the corrected gradient and
+/// its adjoint divergence) is self-adjoint with every boundary: free edges and corners
+/// in 2D and 3D, a driven strip, mirror walls (rigid and soft) and a periodic box, and
+/// its limit is never above the full estimate's. The corrected difference forms are not
+/// self-adjoint.
+#[test]
+fn adjoint_corrected_scheme_with_every_boundary() {
+    let dx = 0.1;
+    let h = 1.3 * dx;
+    let tuned = LatticeTuned::new(CubicSpline, 1.3).unwrap();
+    let adjoint = || {
+        AdjointCorrectedAcoustics::new(1.0, 340.0)
+            .unwrap()
+            .with_linearisation(Linearisation::Strict)
+    };
+    let dt = 0.5 * dx / 340.0;
+    let square = || LatticeScene::new(Region::cuboid([0.0, 0.0], [3.0, 3.0]).unwrap(), dx, 1.0);
+    let mut free = square()
+        .unwrap()
+        .builder(adjoint(), NoSource, h, dt)
+        .unwrap()
+        .kernel(tuned)
+        .build()
+        .unwrap();
+    check_within("adjoint, free square", &mut free, ADJOINT_ACCURACY);
+    let mut driven = square()
+        .unwrap()
+        .driven(Region::cuboid([0.0, 0.0], [0.4, 3.0]).unwrap())
+        .builder(adjoint(), NoSource, h, dt)
+        .unwrap()
+        .kernel(tuned)
+        .build()
+        .unwrap();
+    check_within("adjoint, driven strip", &mut driven, ADJOINT_ACCURACY);
+    let mut walled = square()
+        .unwrap()
+        .wall(Wall::rigid([0.0, 0.0], [1.0, 0.0]).unwrap())
+        .wall(Wall::soft([0.0, 0.0], [0.0, 1.0]).unwrap())
+        .builder(adjoint(), NoSource, h, dt)
+        .unwrap()
+        .kernel(tuned)
+        .build()
+        .unwrap();
+    check_within("adjoint, walls", &mut walled, ADJOINT_ACCURACY);
+    let mut periodic = square()
+        .unwrap()
+        .periodic([true, true])
+        .builder(adjoint(), NoSource, h, dt)
+        .unwrap()
+        .kernel(tuned)
+        .build()
+        .unwrap();
+    check_within("adjoint, periodic", &mut periodic, ADJOINT_ACCURACY);
+    let mut cube = LatticeScene::new(Region::cuboid([0.0; 3], [1.2; 3]).unwrap(), dx, 1.0)
+        .unwrap()
+        .builder(
+            AdjointCorrectedAcoustics::new(1.0, 340.0)
+                .unwrap()
+                .with_linearisation(Linearisation::Strict),
+            NoSource,
+            h,
+            dt,
+        )
+        .unwrap()
+        .kernel(tuned)
+        .build()
+        .unwrap();
+    check_within("adjoint, free cube", &mut cube, ADJOINT_ACCURACY);
+
+    let corrected = CorrectedAcoustics::new(1.0, 340.0)
+        .unwrap()
+        .with_linearisation(Linearisation::Strict);
+    let difference_forms = square()
+        .unwrap()
+        .builder(corrected, NoSource, h, 0.05 * h / 340.0)
+        .unwrap()
+        .kernel(tuned)
+        .build()
+        .unwrap();
+    assert!(!difference_forms.stability_limit().unwrap().self_adjoint);
 }

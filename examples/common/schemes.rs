@@ -18,6 +18,10 @@ pub enum KernelName {
     /// The cubic spline made fourth order (`FourthOrder<CubicSpline>`: zero second
     /// moment, a negative outer lobe), support 2h.
     Cubic4,
+    /// The cubic spline tuned on the lattice at the run's h/dx
+    /// (`LatticeTuned<CubicSpline>`: fourth-order phase error with a correction),
+    /// support 2h.
+    CubicTuned,
 }
 
 /// Corrections of the SPH operators.
@@ -27,16 +31,92 @@ pub enum CorrectionName {
     None,
     /// Kernel gradient correction (first-order consistent), `CorrectedAcoustics`.
     Kgc,
+    /// The corrected gradient with its adjoint divergence (first-order consistent and
+    /// energy-conserving), `AdjointCorrectedAcoustics`.
+    Adjoint,
 }
+
+/// Complete configurations for the multi-dimensional scenes: kernel, operators, h/dx
+/// and time step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemeName {
+    /// The paper's standard SPH: cubic spline, symmetric operators, the example's own
+    /// h/dx and Courant number.
+    Standard,
+    /// The cubic spline tuned on the lattice (`LatticeTuned<CubicSpline>`) at h/dx 1.3
+    /// with the corrected gradient and its adjoint divergence: fourth-order phase error
+    /// on the lattice; leap-frog at c0 dt / dx = 0.5.
+    FourthOrder,
+}
+
+impl SchemeName {
+    /// The command-line spelling, printed as `scheme=`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SchemeName::Standard => "standard",
+            SchemeName::FourthOrder => "fourth-order",
+        }
+    }
+
+    /// The kernel.
+    pub fn kernel(self) -> KernelName {
+        match self {
+            SchemeName::Standard => KernelName::Cubic,
+            SchemeName::FourthOrder => KernelName::CubicTuned,
+        }
+    }
+
+    /// The operator pair.
+    pub fn operators(self) -> Operators {
+        match self {
+            SchemeName::Standard => Operators::Standard,
+            SchemeName::FourthOrder => Operators::AdjointCorrected,
+        }
+    }
+
+    /// The correction, as the 1D and analysis examples name it.
+    pub fn correction(self) -> CorrectionName {
+        match self {
+            SchemeName::Standard => CorrectionName::None,
+            SchemeName::FourthOrder => CorrectionName::Adjoint,
+        }
+    }
+
+    /// h/dx, `None` for the example's own default.
+    pub fn h_ratio(self) -> Option<f64> {
+        match self {
+            SchemeName::Standard => None,
+            SchemeName::FourthOrder => Some(FOURTH_ORDER_H_RATIO),
+        }
+    }
+
+    /// The Courant number c0 dt / h, `None` for the example's own default.
+    pub fn courant(self) -> Option<f64> {
+        match self {
+            SchemeName::Standard => None,
+            SchemeName::FourthOrder => Some(FOURTH_ORDER_DX_COURANT / FOURTH_ORDER_H_RATIO),
+        }
+    }
+}
+
+/// h/dx of the fourth-order scheme: the support (2.6 dx) and neighbours of standard SPH
+/// at the same h/dx.
+pub const FOURTH_ORDER_H_RATIO: f64 = 1.3;
+
+/// `c0 dt / dx` of the fourth-order scheme: the leap-frog's phase lead
+/// `(omega dt)^2 / 24` (0.4% at 10 points per wavelength, 0.1% at 20) offsets the
+/// lattice's lag (0.5% and 0.03%).
+pub const FOURTH_ORDER_DX_COURANT: f64 = 0.5;
 
 impl KernelName {
     /// Every kernel, in the order of the tables.
-    pub const ALL: [KernelName; 5] = [
+    pub const ALL: [KernelName; 6] = [
         KernelName::Cubic,
         KernelName::WendlandC2,
         KernelName::WendlandC4,
         KernelName::Quintic,
         KernelName::Cubic4,
+        KernelName::CubicTuned,
     ];
 
     /// The command-line spelling.
@@ -47,6 +127,7 @@ impl KernelName {
             KernelName::WendlandC4 => "wendland-c4",
             KernelName::Quintic => "quintic",
             KernelName::Cubic4 => "cubic4",
+            KernelName::CubicTuned => "cubic-tuned",
         }
     }
 }
@@ -57,6 +138,7 @@ impl CorrectionName {
         match self {
             CorrectionName::None => "none",
             CorrectionName::Kgc => "kgc",
+            CorrectionName::Adjoint => "adjoint",
         }
     }
 }
@@ -94,6 +176,8 @@ pub struct Scheme {
     pub integrator: IntegratorName,
     /// Density factors.
     pub linearisation: Linearisation,
+    /// h/dx of the run (what [`KernelName::CubicTuned`] is tuned for).
+    pub h_ratio: f64,
 }
 
 impl Scheme {
@@ -112,6 +196,12 @@ impl Scheme {
             KernelName::Cubic4 => {
                 self.with_kernel(rho0, c0, FourthOrder::new(CubicSpline), visitor)
             }
+            KernelName::CubicTuned => self.with_kernel(
+                rho0,
+                c0,
+                LatticeTuned::new(CubicSpline, self.h_ratio)?,
+                visitor,
+            ),
         }
     }
 
@@ -124,6 +214,8 @@ impl Scheme {
     ) -> Result<V::Output> {
         let standard = LinearAcoustics::new(rho0, c0)?.with_linearisation(self.linearisation);
         let corrected = CorrectedAcoustics::new(rho0, c0)?.with_linearisation(self.linearisation);
+        let adjoint =
+            AdjointCorrectedAcoustics::new(rho0, c0)?.with_linearisation(self.linearisation);
         Ok(match (self.correction, self.integrator) {
             (CorrectionName::None, IntegratorName::LeapFrog) => {
                 visitor.visit(kernel, standard, LeapFrog::new())
@@ -137,18 +229,25 @@ impl Scheme {
             (CorrectionName::Kgc, IntegratorName::PredictorCorrector) => {
                 visitor.visit(kernel, corrected, PredictorCorrector::new())
             }
+            (CorrectionName::Adjoint, IntegratorName::LeapFrog) => {
+                visitor.visit(kernel, adjoint, LeapFrog::new())
+            }
+            (CorrectionName::Adjoint, IntegratorName::PredictorCorrector) => {
+                visitor.visit(kernel, adjoint, PredictorCorrector::new())
+            }
         })
     }
 
     /// Runs `f` with the kernel alone (for analyses that need no simulation).
-    pub fn kernel_value<const D: usize, R>(&self, f: impl KernelFn<D, R>) -> R {
-        match self.kernel {
+    pub fn kernel_value<const D: usize, R>(&self, f: impl KernelFn<D, R>) -> Result<R> {
+        Ok(match self.kernel {
             KernelName::Cubic => f.call(&CubicSpline),
             KernelName::WendlandC2 => f.call(&WendlandC2),
             KernelName::WendlandC4 => f.call(&WendlandC4),
             KernelName::Quintic => f.call(&QuinticSpline),
             KernelName::Cubic4 => f.call(&FourthOrder::new(CubicSpline)),
-        }
+            KernelName::CubicTuned => f.call(&LatticeTuned::new(CubicSpline, self.h_ratio)?),
+        })
     }
 }
 

@@ -17,6 +17,8 @@ type Failure = Box<dyn std::error::Error>;
 /// The options the multi-dimensional runs need.
 #[derive(Debug, Clone, Copy)]
 pub struct Options {
+    /// The `--scheme` name, `custom` for a choice of parts that is none.
+    pub scheme_name: &'static str,
     pub kernel: KernelName,
     pub correction: CorrectionName,
     pub integrator: IntegratorName,
@@ -33,6 +35,7 @@ impl Options {
             correction: self.correction,
             integrator: self.integrator,
             linearisation: Linearisation::Strict,
+            h_ratio: self.h_ratio,
         }
     }
 
@@ -43,7 +46,7 @@ impl Options {
             h_ratio: self.h_ratio,
             courant: self.courant,
             periods: self.periods,
-            corrected: self.correction == CorrectionName::Kgc,
+            corrected: self.correction != CorrectionName::None,
             leap_frog: self.integrator == IntegratorName::LeapFrog,
         }
     }
@@ -92,24 +95,30 @@ impl<const D: usize> KernelFn<D, f64> for Predict<D> {
 /// `2 pi direction` at `ppw` (wavelength 1), with the leap-frog's phase at the options'
 /// Courant number (the predictor-corrector's is left out: semi-discrete).
 pub fn predict<const D: usize>(options: &Options, ppw: f64, direction: [f64; D]) -> f64 {
-    options.scheme().kernel_value(Predict {
-        ppw,
-        h_ratio: options.h_ratio,
-        direction,
-        corrected: options.correction == CorrectionName::Kgc,
-        courant: (options.integrator == IntegratorName::LeapFrog).then_some(options.courant),
-    })
+    options
+        .scheme()
+        .kernel_value(Predict {
+            ppw,
+            h_ratio: options.h_ratio,
+            direction,
+            corrected: options.correction != CorrectionName::None,
+            courant: (options.integrator == IntegratorName::LeapFrog).then_some(options.courant),
+        })
+        .unwrap_or(f64::NAN)
 }
 
 /// The lattice error alone: the semi-discrete speed of a very long wave along the axis.
 pub fn long_wave_limit<const D: usize>(options: &Options) -> f64 {
-    options.scheme().kernel_value(Predict {
-        ppw: 1e5,
-        h_ratio: options.h_ratio,
-        direction: direction::<D>(0.0, 0.0),
-        corrected: options.correction == CorrectionName::Kgc,
-        courant: None,
-    })
+    options
+        .scheme()
+        .kernel_value(Predict {
+            ppw: 1e5,
+            h_ratio: options.h_ratio,
+            direction: direction::<D>(0.0, 0.0),
+            corrected: options.correction != CorrectionName::None,
+            courant: None,
+        })
+        .unwrap_or(f64::NAN)
 }
 
 /// Simulates one plane wave.
@@ -132,7 +141,8 @@ pub fn case_line<const D: usize>(
     let (azimuth, elevation) = angles(&outcome.k);
     let ppw = actual_ppw(ppw, &outcome.k);
     format!(
-        "dim={D} angle_deg={azimuth:.4} elevation_deg={elevation:.4} ppw={ppw:.4} kernel={} h_ratio={} correction={} courant={} particles={} steps={} predicted_ratio={:.6} phase_speed_ratio={:.6} amplitude_ratio={:.6} wall_s={:.3}",
+        "dim={D} angle_deg={azimuth:.4} elevation_deg={elevation:.4} ppw={ppw:.4} scheme={} kernel={} h_ratio={} correction={} courant={} particles={} steps={} predicted_ratio={:.6} phase_speed_ratio={:.6} amplitude_ratio={:.6} wall_s={:.3}",
+        options.scheme_name,
         options.kernel.name(),
         options.h_ratio,
         options.correction.name(),
@@ -282,7 +292,8 @@ pub fn anisotropy<const D: usize>(options: &Options, dir: &Path) -> Result<Strin
     };
     let diagonal = if D == 2 { "diagonal" } else { "body diagonal" };
     Ok(format!(
-        "dim={D} kernel={} h_ratio={} correction={} courant={} predicted_min_at_20ppw={:.6} predicted_max_at_20ppw={:.6} anisotropy_at_20ppw={:.2e} phase_speed_ratio_axis_20ppw={:.6} phase_speed_ratio_diagonal={:.6} ppw_diagonal={:.4} predicted_min_at_10ppw={:.6} predicted_max_at_10ppw={:.6}",
+        "dim={D} scheme={} kernel={} h_ratio={} correction={} courant={} predicted_min_at_20ppw={:.6} predicted_max_at_20ppw={:.6} anisotropy_at_20ppw={:.2e} phase_speed_ratio_axis_20ppw={:.6} phase_speed_ratio_diagonal={:.6} ppw_diagonal={:.4} predicted_min_at_10ppw={:.6} predicted_max_at_10ppw={:.6}",
+        options.scheme_name,
         options.kernel.name(),
         options.h_ratio,
         options.correction.name(),

@@ -278,6 +278,7 @@ pub fn run_case(case: &Case) -> Outcome {
             Scheme::PredictorCorrector => schemes::IntegratorName::PredictorCorrector,
         },
         linearisation: pipe.linearisation,
+        h_ratio: pipe.h_ratio,
     };
     parts
         .dispatch(pipe.rho0, pipe.c0, Simulate(&pipe))

@@ -1,10 +1,14 @@
 //! Plane walls by mirror images, as a wrapper around pairwise equations.
 
 use super::wall::Wall;
-use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState, RowContext};
+use crate::engine::{
+    Continuity, GeometryContext, ImagePartners, Momentum, Pair, PairEquation, ParticleState,
+    RowContext,
+};
 use crate::equations::AcousticEquations;
 use crate::error::{Error, Result};
 use crate::kernel::Kernel;
+use crate::neighbor::{Domain, NeighborList};
 use crate::particles::{Particles, Role};
 use crate::scalar::{dot, norm_squared, sub, Real};
 
@@ -134,40 +138,78 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
         E: PairEquation<T, D, R>,
     {
         let particles = context.particles;
-        let (x, u, drho, mass) = (
-            particles.x(),
-            particles.u(),
-            particles.drho(),
-            particles.mass(),
-        );
+        let (x, mass) = (particles.x(), particles.mass());
         let (kernel, h) = (context.kernel, context.h);
         let support = kernel.support_radius(h);
         let support_squared = support * support;
-        let row = context.neighbors.neighbors(i);
         let mut discard = *sum;
         let mut terms = 0u64;
-        // One image `(x_image, u_image, drho_image)` of particle `j`, if within support.
-        let mut add = |j: usize, x_image: [T; D], u_image: [T; D], drho_image: T| {
-            let xij = sub(&x[i], &x_image);
-            let rij_squared = norm_squared(&xij);
-            if rij_squared >= support_squared {
-                return;
-            }
-            let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
-            let image = PairEquation::<T, D, R>::initialize(
-                &self.inner,
-                &ParticleState {
-                    x: x_image,
-                    u: u_image,
-                    drho: drho_image,
-                    mass: mass[j],
-                },
-            );
-            let pair = Pair { xij, grad };
-            PairEquation::<T, D, R>::pair(&self.inner, &pair, values, &image, sum, &mut discard);
-            terms += 1;
+        let walls = WallImages {
+            walls: &self.walls,
+            corners: &self.corners,
         };
-        for wall in &self.walls {
+        walls.visit(
+            i,
+            particles,
+            context.neighbors,
+            support,
+            |j, x_image, u_image, drho_image| {
+                let xij = sub(&x[i], &x_image);
+                let rij_squared = norm_squared(&xij);
+                if rij_squared >= support_squared {
+                    return;
+                }
+                let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
+                let image = PairEquation::<T, D, R>::initialize(
+                    &self.inner,
+                    &ParticleState {
+                        x: x_image,
+                        u: u_image,
+                        drho: drho_image,
+                        mass: mass[j],
+                        index: j,
+                    },
+                );
+                let pair = Pair { xij, grad };
+                PairEquation::<T, D, R>::pair(
+                    &self.inner,
+                    &pair,
+                    values,
+                    &image,
+                    sum,
+                    &mut discard,
+                );
+                terms += 1;
+            },
+        );
+        terms
+    }
+}
+
+/// The walls and corner sets of a [`MirrorWalls`], borrowed apart from its inner
+/// equations.
+struct WallImages<'a, T, const D: usize> {
+    walls: &'a [Wall<T, D>],
+    corners: &'a [Vec<usize>],
+}
+
+impl<T: Real, const D: usize> WallImages<'_, T, D> {
+    /// Calls `image(j, x_image, u_image, drho_image)` for the image of `i` and of every
+    /// neighbour of `i` across each wall within `support` of `i`, and across each corner
+    /// set `i` is near (images beyond the support included: the caller tests the
+    /// distance).
+    #[inline(always)]
+    fn visit(
+        &self,
+        i: usize,
+        particles: &Particles<T, D>,
+        neighbors: &NeighborList,
+        support: T,
+        mut image: impl FnMut(usize, [T; D], [T; D], T),
+    ) {
+        let (x, u, drho) = (particles.x(), particles.u(), particles.drho());
+        let row = neighbors.neighbors(i);
+        for wall in self.walls {
             let di = wall.signed_distance(&x[i]);
             if di < T::zero() || di >= support {
                 continue;
@@ -177,10 +219,10 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
                     continue;
                 }
                 let (u_image, drho_image) = wall.image_state(&u[j], drho[j]);
-                add(j, wall.image_point(&x[j]), u_image, drho_image);
+                image(j, wall.image_point(&x[j]), u_image, drho_image);
             }
         }
-        for corner in &self.corners {
+        for corner in self.corners {
             let near = corner.iter().all(|&w| {
                 let d = self.walls[w].signed_distance(&x[i]);
                 d >= T::zero() && d < support
@@ -201,10 +243,24 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
                     xj = wall.image_point(&xj);
                     (uj, dj) = wall.image_state(&uj, dj);
                 }
-                add(j, xj, uj, dj);
+                image(j, xj, uj, dj);
             }
         }
-        terms
+    }
+}
+
+impl<T: Real, const D: usize> ImagePartners<T, D> for WallImages<'_, T, D> {
+    fn for_each_image(
+        &self,
+        i: usize,
+        particles: &Particles<T, D>,
+        neighbors: &NeighborList,
+        support: T,
+        image: &mut dyn FnMut(usize, [T; D]),
+    ) {
+        self.visit(i, particles, neighbors, support, |j, x_image, _, _| {
+            image(j, x_image)
+        });
     }
 }
 
@@ -281,6 +337,26 @@ where
 
     fn advects(&self) -> bool {
         self.inner.advects()
+    }
+
+    /// The inner equations' geometry, with the images of the walls as partners.
+    fn update_geometry<K: Kernel<T, D>, B: Domain<T, D>>(
+        &mut self,
+        context: &GeometryContext<'_, T, D, K, B>,
+    ) {
+        let walls = WallImages {
+            walls: &self.walls,
+            corners: &self.corners,
+        };
+        let with_images = GeometryContext {
+            kernel: context.kernel,
+            h: context.h,
+            domain: context.domain,
+            particles: context.particles,
+            neighbors: context.neighbors,
+            images: Some(&walls),
+        };
+        self.inner.update_geometry(&with_images);
     }
 
     /// Images are placed in open space: a periodic box is refused when there are walls.

@@ -135,7 +135,7 @@ impl<T: Real, const D: usize> SpongeLayer<T, D> {
 /// let eq = Sponge::new(LinearAcoustics::new(1.0, 340.0)?, vec![layer]);
 /// let mut particles = Particles::<f64, 1>::at_rest(vec![[2.0]], 0.1, vec![Role::Fluid])?;
 /// particles.fields_mut().drho[0] = 1e-3;
-/// let state = ParticleState { x: [2.0], u: [0.0], drho: 1e-3, mass: 0.1 };
+/// let state = ParticleState { x: [2.0], u: [0.0], drho: 1e-3, mass: 0.1, index: 0 };
 /// let rate = PairEquation::<f64, 1, Continuity>::finish(&eq, &state, 0.0);
 /// assert!((rate + 100.0 * 1e-3).abs() < 1e-15);
 /// # Ok::<(), sph_acoustics::Error>(())
@@ -274,6 +274,13 @@ where
 
     fn supports_periodic(&self) -> bool {
         self.inner.supports_periodic()
+    }
+
+    fn update_geometry<K: Kernel<T, D>, B: crate::neighbor::Domain<T, D>>(
+        &mut self,
+        context: &crate::engine::GeometryContext<'_, T, D, K, B>,
+    ) {
+        self.inner.update_geometry(context);
     }
 
     /// `sigma_max dt <= 1` for every layer (the explicit damping's limit); then the

@@ -219,24 +219,27 @@ where
         &particles.mass()[..n],
         &particles.role()[..n],
     );
-    let state = |x: &[T; D], u: &[T; D], drho: &T, mass: &T| ParticleState {
+    let state = |x: &[T; D], u: &[T; D], drho: &T, mass: &T, index: usize| ParticleState {
         x: *x,
         u: *u,
         drho: *drho,
         mass: *mass,
+        index,
     };
     let in_parallel = use_parallel(pairs.pair_count());
 
     // 1. The values every pair reads, and empty sums: one map over zipped slices.
     let empty = equation.empty_sum();
     let initialize = |r: core::ops::Range<usize>| {
+        let start = r.start;
         x[r.clone()]
             .iter()
             .zip(&u[r.clone()])
             .zip(&drho[r.clone()])
             .zip(&mass[r])
-            .map(|(((x, u), drho), mass)| Cell {
-                values: equation.initialize(&state(x, u, drho, mass)),
+            .enumerate()
+            .map(move |(k, (((x, u), drho), mass))| Cell {
+                values: equation.initialize(&state(x, u, drho, mass, start + k)),
                 sum: empty,
             })
     };
@@ -299,7 +302,7 @@ where
                 if equation.has_images() {
                     count += equation.add_images(&images, k, &cell.values, &mut sum);
                 }
-                flush(equation.finish(&state(x, u, drho, mass), sum))
+                flush(equation.finish(&state(x, u, drho, mass, k), sum))
             } else {
                 zero
             };

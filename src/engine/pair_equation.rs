@@ -26,6 +26,10 @@ pub struct ParticleState<T, const D: usize> {
     pub drho: T,
     /// Mass (kg, per unit cross-section in 1D, per unit depth in 2D).
     pub mass: T,
+    /// The particle's index in the simulation (for mirror images: the index of the
+    /// particle imaged), for equations that keep per-particle geometry
+    /// ([`AcousticEquations::update_geometry`](crate::AcousticEquations::update_geometry)).
+    pub index: usize,
 }
 
 /// The geometry of one pair `(i, j)`: the separation and the kernel gradient at `i`.

@@ -30,6 +30,7 @@ fn prefetching_walk_gives_bitwise_the_same_rates() {
             u: particles.u()[k],
             drho: particles.drho()[k],
             mass: particles.mass()[k],
+            index: k,
         };
         let continuity: Vec<_> = (0..n)
             .map(|k| Cell {

@@ -57,7 +57,7 @@ impl<T: Real> CorrectedAcoustics<T> {
     }
 }
 
-fn identity<T: Real, const D: usize>() -> [[T; D]; D] {
+pub(crate) fn identity<T: Real, const D: usize>() -> [[T; D]; D] {
     let mut out = [[T::zero(); D]; D];
     for (a, row) in out.iter_mut().enumerate() {
         row[a] = T::one();
@@ -66,7 +66,7 @@ fn identity<T: Real, const D: usize>() -> [[T; D]; D] {
 }
 
 /// Inverse of a small matrix (D = 1, 2, 3), `None` if singular relative to its scale.
-fn invert<T: Real, const D: usize>(m: [[T; D]; D]) -> Option<[[T; D]; D]> {
+pub(crate) fn invert<T: Real, const D: usize>(m: [[T; D]; D]) -> Option<[[T; D]; D]> {
     let scale = m.iter().flatten().fold(T::zero(), |s, v| s.max(v.abs()));
     if scale.is_nan() || scale <= T::zero() || !scale.is_finite() {
         return None;
@@ -112,7 +112,7 @@ fn invert<T: Real, const D: usize>(m: [[T; D]; D]) -> Option<[[T; D]; D]> {
 }
 
 #[inline(always)]
-fn apply<T: Real, const D: usize>(m: &[[T; D]; D], v: [T; D]) -> [T; D] {
+pub(crate) fn apply<T: Real, const D: usize>(m: &[[T; D]; D], v: [T; D]) -> [T; D] {
     let mut out = [T::zero(); D];
     for a in 0..D {
         for b in 0..D {

@@ -8,16 +8,24 @@
 //! - [`Momentum`]: the velocity rate $d\mathbf u_i/dt$,
 //!
 //! plus the equation of state $p(\delta\rho)$. [`LinearAcoustics`] is the paper's
-//! eqs (10)-(12); [`CorrectedAcoustics`] adds the kernel gradient correction.
+//! eqs (10)-(12); [`CorrectedAcoustics`] adds the kernel gradient correction;
+//! [`AdjointCorrectedAcoustics`] pairs the corrected gradient with its adjoint
+//! divergence, so that the scheme conserves energy with every boundary.
 
+mod adjoint_corrected;
 mod corrected_acoustics;
 mod linear_acoustics;
+mod operators;
 
+pub use adjoint_corrected::AdjointCorrectedAcoustics;
 pub use corrected_acoustics::{CorrectedAcoustics, CorrectedSum};
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
+pub use operators::Operators;
 
-use crate::engine::{Continuity, Momentum, PairEquation};
+use crate::engine::{Continuity, GeometryContext, Momentum, PairEquation};
 use crate::error::Result;
+use crate::kernel::Kernel;
+use crate::neighbor::Domain;
 use crate::particles::Particles;
 use crate::scalar::Real;
 
@@ -81,5 +89,17 @@ pub trait AcousticEquations<T: Real, const D: usize>:
     fn check_scene(&self, particles: &Particles<T, D>, support: T, dt: T) -> Result<()> {
         let _ = (particles, support, dt);
         Ok(())
+    }
+
+    /// Recomputes what the equations keep per particle that depends on the positions
+    /// only (the correction matrices of [`AdjointCorrectedAcoustics`]). The simulation
+    /// calls it after the neighbour list and pair gradients are brought up to the
+    /// positions: once for fixed particles, after every move for moving ones. The
+    /// default keeps nothing.
+    fn update_geometry<K: Kernel<T, D>, B: Domain<T, D>>(
+        &mut self,
+        context: &GeometryContext<'_, T, D, K, B>,
+    ) {
+        let _ = context;
     }
 }

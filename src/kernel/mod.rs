@@ -9,17 +9,20 @@
 //! with $\mathbf x_{ij} = \mathbf x_i - \mathbf x_j$ and $r_{ij} = |\mathbf x_{ij}|$.
 //!
 //! [`CubicSpline`] is the default; [`WendlandC2`], [`WendlandC4`] and
-//! [`QuinticSpline`] are the alternatives. [`checks`] runs any [`Kernel`] through the same
+//! [`QuinticSpline`] are the alternatives; [`FourthOrder`] and [`LatticeTuned`] build
+//! higher-order kernels from any of them. [`checks`] runs any [`Kernel`] through the same
 //! property tests the crate runs on its own kernels.
 
 pub mod checks;
 mod cubic_spline;
 mod fourth_order;
+mod lattice_tuned;
 mod quintic_spline;
 mod wendland;
 
 pub use cubic_spline::CubicSpline;
 pub use fourth_order::FourthOrder;
+pub use lattice_tuned::LatticeTuned;
 pub use quintic_spline::QuinticSpline;
 pub use wendland::{WendlandC2, WendlandC4};
 

@@ -3,9 +3,11 @@
 use core::f64::consts::PI;
 use core::ops::ControlFlow;
 
-use crate::equations::{LinearAcoustics, Linearisation};
+use crate::equations::{
+    AcousticEquations, AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators,
+};
 use crate::error::{positive, Error, Result};
-use crate::kernel::CubicSpline;
+use crate::kernel::{CubicSpline, Kernel};
 use crate::neighbor::{CellList, PeriodicBox};
 use crate::particles::{Particles, Role};
 use crate::phase::UnwrappedPhase;
@@ -57,11 +59,17 @@ pub struct PlaneWave2d {
     pub c0: f64,
     /// Quiescent density (kg/m^2).
     pub rho0: f64,
+    /// The SPH operator pair.
+    pub operators: Operators,
+    /// Random displacement of every particle from its lattice point, as a fraction of
+    /// `dx` (each component uniform in `[-jitter, jitter] dx`, from a fixed seed; 0 to
+    /// 0.25): the scheme off the lattice.
+    pub jitter: f64,
 }
 
 impl Default for PlaneWave2d {
     /// dx 0.025 m, 30 degrees, h/dx 2, C 1, 3 periods, wavelength 1 m, 1 Pa, c0 340 m/s,
-    /// rho0 1.2.
+    /// rho0 1.2, standard operators.
     fn default() -> Self {
         Self {
             dx: 0.025,
@@ -73,6 +81,8 @@ impl Default for PlaneWave2d {
             amplitude: 1.0,
             c0: 340.0,
             rho0: 1.2,
+            operators: Operators::Standard,
+            jitter: 0.0,
         }
     }
 }
@@ -128,6 +138,13 @@ impl PlaneWave2d {
                 reason: "must be between 0 and 90 degrees",
             });
         }
+        if !(0.0..=0.25).contains(&self.jitter) {
+            return Err(Error::InvalidParameter {
+                name: "jitter",
+                value: self.jitter,
+                reason: "must be between 0 and 0.25 (a fraction of dx)",
+            });
+        }
         if self.dx > self.wavelength / 4.0 {
             return Err(Error::InvalidParameter {
                 name: "dx",
@@ -138,14 +155,43 @@ impl PlaneWave2d {
         Ok(())
     }
 
-    /// Runs the wave in scalar `T` and measures its phase, amplitude and error.
+    /// Runs the wave in scalar `T` with the cubic spline and measures its phase,
+    /// amplitude and error.
     pub fn run<T: Real>(&self) -> Result<PlaneWave2dOutcome> {
+        self.run_with::<T, _>(CubicSpline)
+    }
+
+    /// Runs the wave in scalar `T` with `kernel`.
+    pub fn run_with<T: Real, K: Kernel<T, 2> + Kernel<f64, 2> + Clone>(
+        &self,
+        kernel: K,
+    ) -> Result<PlaneWave2dOutcome> {
+        let (rho0, c0) = (T::of(self.rho0), T::of(self.c0));
+        match self.operators {
+            Operators::Standard => self.simulate(
+                kernel,
+                LinearAcoustics::new(rho0, c0)?.with_linearisation(Linearisation::Strict),
+            ),
+            Operators::AdjointCorrected => self.simulate(
+                kernel,
+                AdjointCorrectedAcoustics::new(rho0, c0)?.with_linearisation(Linearisation::Strict),
+            ),
+        }
+    }
+
+    fn simulate<T, K, E>(&self, kernel: K, equations: E) -> Result<PlaneWave2dOutcome>
+    where
+        T: Real,
+        K: Kernel<T, 2> + Kernel<f64, 2> + Clone,
+        E: AcousticEquations<T, 2>,
+    {
         self.validate()?;
         let (c0, rho0, amplitude, dx) = (self.c0, self.rho0, self.amplitude, self.dx);
         let h = self.h_ratio * dx;
         let theta = self.angle_deg.to_radians();
-        // The box must be wider than twice the search radius (2h + skin 0.1h).
-        let min_cells = (4.4 * h / dx).ceil() as usize + 2;
+        // The box must be wider than twice the search radius (support + skin 0.1h).
+        let support = Kernel::<f64, 2>::support_radius(&kernel, h);
+        let min_cells = (2.0 * (support + 0.1 * h) / dx).ceil() as usize + 2;
         let (nx, kx) = cells_along(theta.cos(), dx, self.wavelength, min_cells);
         let (ny, ky) = cells_along(theta.sin(), dx, self.wavelength, min_cells);
         let k = [kx, ky];
@@ -153,9 +199,17 @@ impl PlaneWave2d {
         let unit = [kx / k_norm, ky / k_norm];
         let omega = c0 * k_norm;
         let mut x = Vec::with_capacity(nx * ny);
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut offset = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            self.jitter * (2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0)
+        };
         for j in 0..ny {
             for i in 0..nx {
-                x.push([(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx]);
+                let (a, b) = (offset(), offset());
+                x.push([(i as f64 + 0.5 + a) * dx, (j as f64 + 0.5 + b) * dx]);
             }
         }
         let n = x.len();
@@ -179,10 +233,9 @@ impl PlaneWave2d {
             vec![T::of(rho0 * dx * dx); n],
             vec![Role::Fluid; n],
         )?;
-        let equations =
-            LinearAcoustics::new(T::of(rho0), T::of(c0))?.with_linearisation(Linearisation::Strict);
         let dt = self.courant * h / c0;
         let mut sim = SimulationBuilder::new(particles, equations, NoSource, T::of(h), T::of(dt))
+            .kernel(kernel.clone())
             .search(CellList::new())
             .domain(PeriodicBox::new(
                 [T::zero(), T::zero()],
@@ -221,8 +274,9 @@ impl PlaneWave2d {
             field.push((x[0], x[1], p));
         }
         let courant = c0 * stats.dt / h;
+        let corrected = self.operators == Operators::AdjointCorrected;
         let predicted_ratio =
-            lattice_phase_speed::<f64, 2, _>(&CubicSpline, h, dx, k, false, Some(courant))
+            lattice_phase_speed::<f64, 2, _>(&kernel, h, dx, k, corrected, Some(courant))
                 .unwrap_or(f64::NAN);
         Ok(PlaneWave2dOutcome {
             rel_err: (sum_sq / n as f64).sqrt() / amplitude,

@@ -3,7 +3,9 @@
 use core::ops::ControlFlow;
 use std::collections::HashMap;
 
-use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
+use crate::equations::{
+    AcousticEquations, AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators,
+};
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
 use crate::neighbor::CellList;
@@ -73,6 +75,8 @@ pub struct PointSource {
     /// Ramp duration in periods (a whole number of half periods keeps the signal twice
     /// continuously differentiable).
     pub ramp_periods: f64,
+    /// The SPH operator pair.
+    pub operators: Operators,
 }
 
 impl Default for PointSource {
@@ -94,6 +98,7 @@ impl Default for PointSource {
             source_radius: 0.35,
             periods: 2.25,
             ramp_periods: 0.5,
+            operators: Operators::Standard,
         }
     }
 }
@@ -173,11 +178,14 @@ impl PointSource {
                 reason: "gives no finite kernel support",
             });
         }
-        if self.source_radius < support + 2.0 * self.dx {
+        // The driven shell reaches from `a - support - dx` to `a`; it must leave out
+        // the centre, where the exact field is singular.
+        if self.source_radius <= support + self.dx {
             return Err(Error::InvalidParameter {
                 name: "source_radius",
                 value: self.source_radius,
-                reason: "must exceed the kernel support plus two spacings (the driven shell)",
+                reason: "must exceed the kernel support plus one spacing (the driven shell \
+                         leaves out the centre)",
             });
         }
         if self.periods <= self.ramp_periods + 1.25 {
@@ -322,13 +330,61 @@ impl PointSource {
             }
         }
         let particles = Particles::at_rest(x, T::of(self.rho0 * dx.powi(D as i32)), role)?;
-        let equations = LinearAcoustics::new(T::of(self.rho0), T::of(c0))?
-            .with_linearisation(Linearisation::Strict);
-        let check = if self.courant <= 1.0 {
+        let (rho0, c0_t) = (T::of(self.rho0), T::of(c0));
+        match self.operators {
+            Operators::Standard => self.run_scene(
+                kernel,
+                source,
+                LinearAcoustics::new(rho0, c0_t)?.with_linearisation(Linearisation::Strict),
+                particles,
+                &key,
+                decay_theory,
+                exact,
+            ),
+            Operators::AdjointCorrected => self.run_scene(
+                kernel,
+                source,
+                AdjointCorrectedAcoustics::new(rho0, c0_t)?
+                    .with_linearisation(Linearisation::Strict),
+                particles,
+                &key,
+                decay_theory,
+                exact,
+            ),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn run_scene<T, const D: usize, K, S, E>(
+        &self,
+        kernel: K,
+        source: S,
+        equations: E,
+        particles: Particles<T, D>,
+        key: &[i64],
+        decay_theory: f64,
+        exact: impl Fn(f64, f64) -> f64,
+    ) -> Result<PointSourceOutcome>
+    where
+        T: Real,
+        K: Kernel<T, D>,
+        S: Source<T, D>,
+        E: AcousticEquations<T, D> + Clone,
+    {
+        let (dx, c0) = (self.dx, self.c0);
+        let h = self.h_ratio * dx;
+        let a = self.source_radius;
+        let period = self.period();
+        let t_end = self.periods * period;
+        let margin = 6.0 * h;
+        let domain_radius = a + c0 * t_end + margin;
+        // The lattice limit measured for standard SPH; every other pair is estimated.
+        let check = if self.courant <= 1.0 && self.operators == Operators::Standard {
             StabilityCheck::Off
         } else {
             StabilityCheck::Default
         };
+        let eos = equations.clone();
         let mut sim = SimulationBuilder::new(
             particles,
             equations,
@@ -359,7 +415,7 @@ impl PointSource {
         let stats = sim.run_with(T::of(t_end), |view| {
             times.push(view.t.as_f64());
             for (s, &(i, _)) in series.iter_mut().zip(&mics) {
-                let p = AcousticEquations::<T, D>::pressure(&equations, view.particles.drho()[i]);
+                let p = AcousticEquations::<T, D>::pressure(&eos, view.particles.drho()[i]);
                 s.push(p.as_f64());
             }
             ControlFlow::Continue(())

@@ -3,15 +3,17 @@
 use core::ops::ControlFlow;
 
 use crate::boundary::{MirrorWalls, Wall};
-use crate::equations::{AcousticEquations, LinearAcoustics, Linearisation};
+use crate::equations::{
+    AcousticEquations, AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators,
+};
 use crate::error::{finite, positive, Error, Result};
-use crate::kernel::CubicSpline;
+use crate::kernel::{CubicSpline, Kernel};
 use crate::neighbor::CellList;
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
 use crate::source::NoSource;
-use crate::stability::lattice_symbol;
+use crate::stability::lattice_phase_speed;
 
 /// Largest number of particles (both runs together) the scene builds before it refuses:
 /// grazing angles need long domains (their length grows like `1 / cos(theta)`).
@@ -53,7 +55,7 @@ pub const WALL_REFLECTION_MAX_PARTICLES: usize = 3_000_000;
 ///   the wall on its way out, gives the reflected direction (`angle_measured_deg`) and
 ///   the group speed. The specular law gives `angle_exact_deg = angle_deg`; the
 ///   lattice's group velocity at the carrier (`angle_lattice_deg`, from
-///   [`lattice_symbol`] and the leap-frog's `sin(omega dt / 2)`) is slightly off the
+///   [`lattice_symbol`](crate::stability::lattice_symbol) and the leap-frog's `sin(omega dt / 2)`) is slightly off the
 ///   carrier's direction;
 /// - by the method of images `R` is the free field mirrored across the wall,
 ///   `M(x, y) = p_free(x, -y)`, times the reflection coefficient:
@@ -113,6 +115,8 @@ pub struct WallReflection2d {
     /// otherwise the wall cuts the lattice in a staircase and the images fall between
     /// lattice points.
     pub lattice_angle_deg: f64,
+    /// The SPH operator pair.
+    pub operators: Operators,
 }
 
 impl Default for WallReflection2d {
@@ -130,6 +134,7 @@ impl Default for WallReflection2d {
             c0: 340.0,
             rho0: 1.2,
             lattice_angle_deg: 0.0,
+            operators: Operators::Standard,
         }
     }
 }
@@ -389,18 +394,37 @@ impl WallReflection2d {
         Ok(())
     }
 
-    /// The lattice group velocity (m/s) of the leap-frog at the carrier
-    /// `k = 2 pi / wavelength` along `direction`, by central differences of
-    /// `omega(k) = (2/dt) asin(c0 |g(k)| dt / 2)`.
+    /// The lattice group velocity (m/s) of the leap-frog with the cubic spline at the
+    /// carrier `k = 2 pi / wavelength` along `direction`
+    /// ([`lattice_group_velocity_with`](Self::lattice_group_velocity_with)).
     pub fn lattice_group_velocity(&self, direction: [f64; 2]) -> [f64; 2] {
+        self.lattice_group_velocity_with(&CubicSpline, direction)
+    }
+
+    /// The lattice group velocity (m/s) of the leap-frog with `kernel` and the scene's
+    /// operators at the carrier `k = 2 pi / wavelength` along `direction`, by central
+    /// differences of `omega(k) = c0 |k| lattice_phase_speed(k)` (the leap-frog's
+    /// `(2/dt) asin(c0 |g(k)| dt / 2)`).
+    pub fn lattice_group_velocity_with<K: Kernel<f64, 2>>(
+        &self,
+        kernel: &K,
+        direction: [f64; 2],
+    ) -> [f64; 2] {
         let h = self.h_ratio * self.dx;
-        let dt = self.courant * h / self.c0;
         let k = 2.0 * core::f64::consts::PI / self.wavelength;
         let alpha = self.lattice_angle_deg.to_radians();
+        let corrected = self.operators == Operators::AdjointCorrected;
         let omega = |kv: [f64; 2]| {
-            let g = lattice_symbol::<f64, 2, _>(&CubicSpline, h, self.dx, rotate(kv, -alpha));
-            let semi = self.c0 * (g[0] * g[0] + g[1] * g[1]).sqrt();
-            2.0 / dt * (semi * dt / 2.0).min(1.0).asin()
+            let ratio = lattice_phase_speed::<f64, 2, _>(
+                kernel,
+                h,
+                self.dx,
+                rotate(kv, -alpha),
+                corrected,
+                Some(self.courant),
+            )
+            .unwrap_or(1.0);
+            self.c0 * kv[0].hypot(kv[1]) * ratio
         };
         let step = 1e-4 * k;
         let mut v = [0.0; 2];
@@ -417,15 +441,17 @@ impl WallReflection2d {
     /// Builds the packet on the lattice of `nx` columns and `rows`, runs it to `t_end`
     /// with `equations`, calls `observe(step, t, particles)` at the start (step 0) and
     /// after every step, and returns the statistics and the pressure (Pa) at the end.
-    fn run_lattice<T, E>(
+    fn run_lattice<T, K, E>(
         &self,
         x: &[[f64; 2]],
+        kernel: K,
         equations: E,
         t_end: f64,
         mut observe: impl FnMut(u64, f64, &Particles<T, 2>),
     ) -> Result<(RunStats, Vec<f64>)>
     where
         T: Real,
+        K: Kernel<T, 2>,
         E: AcousticEquations<T, 2>,
     {
         let x: Vec<[T; 2]> = x.iter().map(|p| [T::of(p[0]), T::of(p[1])]).collect();
@@ -453,6 +479,7 @@ impl WallReflection2d {
         let h = T::of(self.h_ratio * self.dx);
         let dt = T::of(self.courant) * h / T::of(self.c0);
         let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, dt)
+            .kernel(kernel)
             .search(CellList::new())
             .build()?;
         observe(0, 0.0, sim.particles());
@@ -470,9 +497,37 @@ impl WallReflection2d {
         Ok((stats, p))
     }
 
-    /// Runs the wall case and the free reference in scalar `T` and measures the angle
-    /// and the amplitude of the reflection.
+    /// Runs the wall case and the free reference in scalar `T` with the cubic spline and
+    /// measures the angle and the amplitude of the reflection.
     pub fn run<T: Real>(&self) -> Result<WallReflectionOutcome> {
+        self.run_with::<T, _>(CubicSpline)
+    }
+
+    /// Runs the wall case and the free reference in scalar `T` with `kernel`.
+    pub fn run_with<T, K>(&self, kernel: K) -> Result<WallReflectionOutcome>
+    where
+        T: Real,
+        K: Kernel<T, 2> + Kernel<f64, 2> + Clone,
+    {
+        let (rho0, c0) = (T::of(self.rho0), T::of(self.c0));
+        match self.operators {
+            Operators::Standard => self.measure(
+                kernel,
+                LinearAcoustics::new(rho0, c0)?.with_linearisation(Linearisation::Strict),
+            ),
+            Operators::AdjointCorrected => self.measure(
+                kernel,
+                AdjointCorrectedAcoustics::new(rho0, c0)?.with_linearisation(Linearisation::Strict),
+            ),
+        }
+    }
+
+    fn measure<T, K, E>(&self, kernel: K, linear: E) -> Result<WallReflectionOutcome>
+    where
+        T: Real,
+        K: Kernel<T, 2> + Kernel<f64, 2> + Clone,
+        E: AcousticEquations<T, 2> + Clone,
+    {
         self.validate()?;
         let (nx, ny) = self.cells();
         let (lx, ly) = (nx as f64 * self.dx, ny as f64 * self.dx);
@@ -483,12 +538,10 @@ impl WallReflection2d {
         let (above, above_index) = lattice(alpha, self.dx, lx, (0.0, ly), false);
         let n_below = below.len();
         let free_x: Vec<[f64; 2]> = below.iter().chain(&above).copied().collect();
-        let linear = LinearAcoustics::new(T::of(self.rho0), T::of(self.c0))?
-            .with_linearisation(Linearisation::Strict);
         let c0_squared = self.c0 * self.c0;
         let pressure = |d: T| d.as_f64() * c0_squared;
         let wall = Wall::rigid([T::zero(), T::zero()], [T::zero(), T::one()])?;
-        let v_lattice = self.lattice_group_velocity(self.direction());
+        let v_lattice = self.lattice_group_velocity_with(&kernel, self.direction());
         let group_speed = v_lattice[0].hypot(v_lattice[1]);
         let t_hit = self.path_to_wall() / group_speed;
         let t_end = 2.0 * t_hit;
@@ -500,8 +553,12 @@ impl WallReflection2d {
         // The free run: the fluid continued below the wall, no wall.
         let mut free_above: Vec<(u64, Vec<f64>)> = Vec::new();
         let mut free_start = 0.0;
-        let (_, free_end) =
-            self.run_lattice::<T, _>(&free_x, linear, t_end, |step, t, particles| {
+        let (_, free_end) = self.run_lattice::<T, _, _>(
+            &free_x,
+            kernel.clone(),
+            linear.clone(),
+            t_end,
+            |step, t, particles| {
                 if step == 0 {
                     free_start = particles.drho().iter().map(|&d| pressure(d).powi(2)).sum();
                 }
@@ -512,7 +569,8 @@ impl WallReflection2d {
                         .collect();
                     free_above.push((step, p));
                 }
-            })?;
+            },
+        )?;
 
         // The wall run: the incident packet on its way in, and the reflected wave
         // R = p_wall - p_free above the wall on its way out, each followed by a window
@@ -525,8 +583,9 @@ impl WallReflection2d {
         let (mut incident, mut reflected) = (Vec::new(), Vec::new());
         let mut next_free = 0;
         let n_wall = above.len();
-        let (stats, p_wall_end) = self.run_lattice::<T, _>(
+        let (stats, p_wall_end) = self.run_lattice::<T, _, _>(
             &above,
+            kernel,
             MirrorWalls::new(linear, vec![wall]),
             t_end,
             |step, t, particles| {

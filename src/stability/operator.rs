@@ -101,9 +101,12 @@ pub const RESIDUAL_FACTOR: f64 = 1.5;
 /// documentation); [`operator_max_frequency`] returns its `omega_max`.
 ///
 /// Lanczos starts from a pseudo-random vector weighted by how irregular each particle's
-/// neighbourhood is: one velocity-rate call with a uniform density perturbation on the
-/// fluid gives `g_i`, zero where a particle's support is complete and symmetric and
-/// largest at free edges and corners, where the fastest modes of a finite scene live.
+/// neighbourhood is: one velocity-rate call with a uniform density perturbation and one
+/// density-rate call with a uniform velocity on the fluid give `g_i`, the larger of the
+/// two responses (each relative to its largest), zero where a particle's support is
+/// complete and symmetric and largest at free edges and corners, where the fastest
+/// modes of a finite scene live (a consistent gradient has no response to a uniform
+/// density; its adjoint divergence then carries the edge terms).
 /// The particles are sorted into classes by `|g_i|` (one class per factor of 2 below
 /// the largest, centred on the powers of 2; the last holds everything below about
 /// `2^-9` of it) and each class gets an
@@ -152,12 +155,37 @@ where
             fields.drho[i] = T::of(v[k] * factor);
         }
     };
-    // The irregularity of each neighbourhood: the acceleration of a uniform density.
+    // The irregularity of each neighbourhood: the acceleration of a uniform density,
+    // and the density rate of a uniform velocity (zero for a consistent gradient and a
+    // difference-form divergence respectively; the other form of each pair carries the
+    // edge terms), each relative to its largest value.
     set_density(&vec![1.0; fluid.len()], PROBE, system);
     system.velocity_rate(&mut rate_u);
-    let irregularity: Vec<f64> = fluid
+    let acceleration: Vec<f64> = fluid
         .iter()
         .map(|&i| crate::scalar::norm_squared(&rate_u[i]).sqrt().as_f64())
+        .collect();
+    {
+        // A direction no edge of a lattice (normals along the axes and diagonals) is
+        // perpendicular to.
+        const DIRECTION: [f64; 3] = [1.0, 0.6, 0.35];
+        let fields = system.particles_mut().fields_mut();
+        fields.drho.iter_mut().for_each(|d| *d = T::zero());
+        for &i in &fluid {
+            fields.u[i] = core::array::from_fn(|a| T::of(PROBE * DIRECTION[a % 3]));
+        }
+    }
+    system.density_rate(&mut rate_drho);
+    let compression: Vec<f64> = fluid.iter().map(|&i| rate_drho[i].as_f64().abs()).collect();
+    let relative = |v: &[f64]| {
+        let largest = v.iter().fold(0.0_f64, |m, x| m.max(*x));
+        let scale = if largest > 0.0 { 1.0 / largest } else { 0.0 };
+        v.iter().map(|x| x * scale).collect::<Vec<f64>>()
+    };
+    let irregularity: Vec<f64> = relative(&acceleration)
+        .into_iter()
+        .zip(relative(&compression))
+        .map(|(a, b)| a.max(b))
         .collect();
     let mut applications = 0;
     // w = -B v on the fluid particles.
