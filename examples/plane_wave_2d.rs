@@ -251,7 +251,7 @@ fn main() -> ExitCode {
         String::new()
     };
     println!(
-        "scheme={} kernel={} h_ratio={} courant={} rel_err={:.4e} phase_speed_ratio={:.6} predicted_ratio={:.6} amplitude_ratio={:.6} angle_deg={:.3} particles={} steps={} wall_s={:.3}{order}",
+        "scheme={} kernel={} h_ratio={} courant={:.4} rel_err={:.4e} phase_speed_ratio={:.6} predicted_ratio={:.6} amplitude_ratio={:.6} angle_deg={:.3} particles={} steps={} wall_s={:.3}{order}",
         choice.name(), choice.kernel.name(), choice.h_ratio, choice.courant, first.rel_err, first.phase_speed_ratio, first.predicted_ratio, first.amplitude_ratio, first.angle_deg, first.particles, first.steps, first.wall_s
     );
     ExitCode::SUCCESS

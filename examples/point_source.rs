@@ -349,7 +349,7 @@ fn main() -> ExitCode {
         String::new()
     };
     println!(
-        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={} particles={} steps={} wall_s={:.3}{order}",
+        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={:.4} particles={} steps={} wall_s={:.3}{order}",
         first.dim,
         first.rel_err,
         first.decay_measured,

@@ -225,7 +225,7 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     }
     println!(
-        "angle_measured={:.4} angle_incident={:.4} angle_lattice={:.4} angle_exact={} r_measured={:.9} r_exact={} scattered={:.3e} r_free={:.3e} group_speed_ratio={:.4} group_speed_lattice={:.4} travel_decay={:.4} lattice_angle={} dx={} scheme={} kernel={} h_ratio={} courant={} particles={} steps={} wall_s={:.3}",
+        "angle_measured={:.4} angle_incident={:.4} angle_lattice={:.4} angle_exact={} r_measured={:.9} r_exact={} scattered={:.3e} r_free={:.3e} group_speed_ratio={:.4} group_speed_lattice={:.4} travel_decay={:.4} lattice_angle={} dx={} scheme={} kernel={} h_ratio={} courant={:.4} particles={} steps={} wall_s={:.3}",
         o.angle_measured_deg,
         o.angle_incident_deg,
         o.angle_lattice_deg,

@@ -142,3 +142,25 @@ fn point_source_3d() {
     assert!(out.amp_err < 0.15, "{}", out.amp_err);
     assert!(out.edge_p < 0.02, "{}", out.edge_p);
 }
+
+/// The fourth-order scheme (lattice-tuned cubic spline at h/dx 1.3, adjoint corrected
+/// operators, c0 dt / dx = 0.5) on the 2D point source at 20 points per wavelength:
+/// measured rel_err 0.0141 and amp_err 6.1e-3 (standard SPH at 40 points per wavelength:
+/// 0.055). Its driven shell is two supports deep, so that every driven partner of a fluid
+/// particle has its full correction matrix; with one support it was 0.017 and 1.3e-2,
+/// and the error stopped falling at 0.7%.
+#[test]
+fn point_source_2d_fourth_order() {
+    let case = PointSource {
+        dx: 0.05,
+        h_ratio: 1.3,
+        courant: 0.5 / 1.3,
+        operators: Operators::AdjointCorrected,
+        ..PointSource::default()
+    };
+    let kernel = LatticeTuned::new(CubicSpline, 1.3).unwrap();
+    let out = case.run_2d_with::<f64, _>(kernel).unwrap();
+    assert!(out.rel_err < 0.016, "{}", out.rel_err);
+    assert!(out.amp_err < 0.01, "{}", out.amp_err);
+    assert!((out.decay_measured - out.decay_exact).abs() < 0.01);
+}

@@ -249,7 +249,7 @@ fn steps_near_the_limit_are_refined() {
 
 /// How close the cheap estimate comes for the lattice-tuned kernel with the adjoint
 /// corrected operators: its spectrum's top is a dense band of bulk modes, so the first
-/// estimate's residual is larger (measured: 2.2-4.4% below the full estimate, 5.9% on
+/// estimate's residual is larger (measured: the limit 2.2-4.4% below the full estimate's, 5.9% on
 /// the free square); a step in between goes to the longer estimates.
 const ADJOINT_ACCURACY: f64 = 0.935;
 

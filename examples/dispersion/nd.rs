@@ -141,7 +141,7 @@ pub fn case_line<const D: usize>(
     let (azimuth, elevation) = angles(&outcome.k);
     let ppw = actual_ppw(ppw, &outcome.k);
     format!(
-        "dim={D} angle_deg={azimuth:.4} elevation_deg={elevation:.4} ppw={ppw:.4} scheme={} kernel={} h_ratio={} correction={} courant={} particles={} steps={} predicted_ratio={:.6} phase_speed_ratio={:.6} amplitude_ratio={:.6} wall_s={:.3}",
+        "dim={D} angle_deg={azimuth:.4} elevation_deg={elevation:.4} ppw={ppw:.4} scheme={} kernel={} h_ratio={} correction={} courant={:.4} particles={} steps={} predicted_ratio={:.6} phase_speed_ratio={:.6} amplitude_ratio={:.6} wall_s={:.3}",
         options.scheme_name,
         options.kernel.name(),
         options.h_ratio,
@@ -209,7 +209,7 @@ pub fn anisotropy<const D: usize>(options: &Options, dir: &Path) -> Result<Strin
     for (p, ppw) in [10.0, 20.0].into_iter().enumerate() {
         let mut plot = Plot::new(
             format!(
-                "{D}D phase speed at {ppw} ppw: {}, h/dx {}, {}, C {}",
+                "{D}D phase speed at {ppw} ppw: {}, h/dx {}, {}, C {:.4}",
                 options.kernel.name(),
                 options.h_ratio,
                 options.correction.name(),
@@ -292,7 +292,7 @@ pub fn anisotropy<const D: usize>(options: &Options, dir: &Path) -> Result<Strin
     };
     let diagonal = if D == 2 { "diagonal" } else { "body diagonal" };
     Ok(format!(
-        "dim={D} scheme={} kernel={} h_ratio={} correction={} courant={} predicted_min_at_20ppw={:.6} predicted_max_at_20ppw={:.6} anisotropy_at_20ppw={:.2e} phase_speed_ratio_axis_20ppw={:.6} phase_speed_ratio_diagonal={:.6} ppw_diagonal={:.4} predicted_min_at_10ppw={:.6} predicted_max_at_10ppw={:.6}",
+        "dim={D} scheme={} kernel={} h_ratio={} correction={} courant={:.4} predicted_min_at_20ppw={:.6} predicted_max_at_20ppw={:.6} anisotropy_at_20ppw={:.2e} phase_speed_ratio_axis_20ppw={:.6} phase_speed_ratio_diagonal={:.6} ppw_diagonal={:.4} predicted_min_at_10ppw={:.6} predicted_max_at_10ppw={:.6}",
         options.scheme_name,
         options.kernel.name(),
         options.h_ratio,

@@ -178,8 +178,8 @@ impl PointSource {
                 reason: "gives no finite kernel support",
             });
         }
-        // The driven shell reaches from `a - support - dx` to `a`; it must leave out
-        // the centre, where the exact field is singular.
+        // The driven shell ends at `a`; the fluid must not reach the centre, where the
+        // exact field is singular and no particle is placed.
         if self.source_radius <= support + self.dx {
             return Err(Error::InvalidParameter {
                 name: "source_radius",
@@ -298,7 +298,16 @@ impl PointSource {
         let t_end = self.periods * period;
         let margin = 6.0 * h;
         let domain_radius = a + c0 * t_end + margin;
-        let inner = a - (kernel.support_radius(T::of(h)).as_f64() + dx);
+        // The driven shell: one support deep for standard SPH (what the fluid reads);
+        // two for the corrected operators, whose divergence reads the correction matrix
+        // of each driven partner, summed over that partner's own support. The centre,
+        // where the exact field is singular, is always left out.
+        let support = kernel.support_radius(T::of(h)).as_f64();
+        let depth = match self.operators {
+            Operators::Standard => support,
+            Operators::AdjointCorrected => 2.0 * support,
+        };
+        let inner = (a - (depth + dx)).max(0.0);
         // Lattice points i dx, i in Z^D, with inner < r <= R.
         let n = (domain_radius / dx).ceil() as i64;
         let mut x = Vec::new();
