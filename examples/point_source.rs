@@ -40,7 +40,7 @@ struct Args {
     #[arg(long, value_enum, default_value_t = SchemeName::FourthOrder)]
     scheme: SchemeName,
     /// Particle spacing dx (m); the wavelength is 1 m. Default for the fourth-order
-    /// scheme 1/20 (2D) and 1/12 (3D); for standard 1/40 (2D) and 1/16 (3D).
+    /// scheme 1/24 (2D) and 1/12 (3D); for standard 1/40 (2D) and 1/16 (3D).
     #[arg(long, allow_negative_numbers = true)]
     dx: Option<f64>,
     /// Smoothing length over spacing, h/dx (default: the scheme's; 1.3 for standard).
@@ -103,7 +103,7 @@ impl Choice {
     /// The default spacing (m) in `dim` dimensions.
     fn dx(&self, dim: i64) -> f64 {
         match (self.scheme, dim) {
-            (SchemeName::FourthOrder, 2) => 1.0 / 20.0,
+            (SchemeName::FourthOrder, 2) => 1.0 / 24.0,
             (SchemeName::FourthOrder, _) => 1.0 / 12.0,
             (SchemeName::Standard, 2) => 1.0 / 40.0,
             (SchemeName::Standard, _) => 1.0 / 16.0,
