@@ -424,3 +424,50 @@ fn zero_amplitude_is_refused_and_warnings_explain_themselves() {
         warnings[0]
     );
 }
+
+/// Scenes sized from user numbers are counted before anything is allocated: an angle next
+/// to 90 degrees (a period millions of particles long), a huge h/dx or a fine spacing is
+/// refused with `TooManyParticles`, never an abort.
+#[test]
+fn scene_sizes_are_capped_before_allocating() {
+    use sph_acoustics::scene::{PlaneWave2d, PointSource};
+    let wave = PlaneWave2d {
+        dx: 0.05,
+        ..PlaneWave2d::default()
+    };
+    for bad in [
+        PlaneWave2d {
+            angle_deg: 89.9999999,
+            ..wave
+        },
+        PlaneWave2d {
+            h_ratio: 1e308,
+            ..wave
+        },
+        PlaneWave2d {
+            dx: 1e-5,
+            ..wave
+        },
+    ] {
+        assert!(
+            matches!(bad.run::<f64>(), Err(Error::TooManyParticles { .. })),
+            "{bad:?}"
+        );
+    }
+    let source = PointSource {
+        dx: 1e-4,
+        ..PointSource::default()
+    };
+    assert!(matches!(
+        source.run_3d::<f64>(),
+        Err(Error::TooManyParticles { .. })
+    ));
+    assert!(matches!(
+        PointSource {
+            dx: 1e-5,
+            ..source
+        }
+        .run_2d::<f64>(),
+        Err(Error::TooManyParticles { .. })
+    ));
+}

@@ -8,6 +8,7 @@ use crate::equations::{
 };
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
+use crate::lattice::DEFAULT_MAX_PARTICLES;
 use crate::neighbor::{CellList, PeriodicBox};
 use crate::particles::{Particles, Role};
 use crate::phase::UnwrappedPhase;
@@ -65,6 +66,10 @@ pub struct PlaneWave2d {
     /// `dx` (each component uniform in `[-jitter, jitter] dx`, from a fixed seed; 0 to
     /// 0.25): the scheme off the lattice.
     pub jitter: f64,
+    /// The most particles the box may hold; a larger box (a fine `dx`, or an angle
+    /// close to 0 or 90 degrees, which needs a long period along one axis) is refused
+    /// with [`Error::TooManyParticles`] before anything is allocated.
+    pub max_particles: usize,
 }
 
 impl Default for PlaneWave2d {
@@ -83,6 +88,7 @@ impl Default for PlaneWave2d {
             rho0: 1.2,
             operators: Operators::Standard,
             jitter: 0.0,
+            max_particles: DEFAULT_MAX_PARTICLES,
         }
     }
 }
@@ -109,6 +115,15 @@ pub struct PlaneWave2dOutcome {
     pub field: Vec<(f64, f64, f64)>,
     /// Run statistics.
     pub stats: RunStats,
+}
+
+/// [`cells_along`]'s count, in `f64` so that any input is counted without overflow.
+fn cells_count(cosine: f64, dx: f64, lambda: f64, min_cells: f64) -> f64 {
+    if cosine.abs() < 1e-9 {
+        min_cells
+    } else {
+        (lambda / (cosine.abs() * dx)).round().max(min_cells)
+    }
 }
 
 /// Particles along an axis whose wavenumber component is `cosine * 2 pi / lambda`.
@@ -191,7 +206,16 @@ impl PlaneWave2d {
         let theta = self.angle_deg.to_radians();
         // The box must be wider than twice the search radius (support + skin 0.1h).
         let support = Kernel::<f64, 2>::support_radius(&kernel, h);
-        let min_cells = (2.0 * (support + 0.1 * h) / dx).ceil() as usize + 2;
+        let min_cells = (2.0 * (support + 0.1 * h) / dx).ceil() + 2.0;
+        let count = cells_count(theta.cos(), dx, self.wavelength, min_cells)
+            * cells_count(theta.sin(), dx, self.wavelength, min_cells);
+        if count.is_nan() || count > self.max_particles as f64 {
+            return Err(Error::TooManyParticles {
+                count,
+                limit: self.max_particles,
+            });
+        }
+        let min_cells = min_cells as usize;
         let (nx, kx) = cells_along(theta.cos(), dx, self.wavelength, min_cells);
         let (ny, ky) = cells_along(theta.sin(), dx, self.wavelength, min_cells);
         let k = [kx, ky];

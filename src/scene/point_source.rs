@@ -8,6 +8,7 @@ use crate::equations::{
 };
 use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
+use crate::lattice::DEFAULT_MAX_PARTICLES;
 use crate::neighbor::CellList;
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
@@ -77,6 +78,9 @@ pub struct PointSource {
     pub ramp_periods: f64,
     /// The SPH operator pair.
     pub operators: Operators,
+    /// The most particles the domain may hold; a larger one is refused with
+    /// [`Error::TooManyParticles`] before anything is allocated.
+    pub max_particles: usize,
 }
 
 impl Default for PointSource {
@@ -99,6 +103,7 @@ impl Default for PointSource {
             periods: 2.25,
             ramp_periods: 0.5,
             operators: Operators::Standard,
+            max_particles: DEFAULT_MAX_PARTICLES,
         }
     }
 }
@@ -309,7 +314,21 @@ impl PointSource {
         };
         let inner = (a - (depth + dx)).max(0.0);
         // Lattice points i dx, i in Z^D, with inner < r <= R.
-        let n = (domain_radius / dx).ceil() as i64;
+        // The ball's lattice points (an estimate within a few per cent), and the cube the
+        // loop below visits (at most 6 times the ball's in 3D): both bounded before the
+        // loop.
+        let cells = domain_radius / dx;
+        let ball = match D {
+            2 => core::f64::consts::PI * cells * cells,
+            _ => 4.0 / 3.0 * core::f64::consts::PI * cells.powi(3),
+        };
+        if ball.is_nan() || ball > self.max_particles as f64 {
+            return Err(Error::TooManyParticles {
+                count: ball,
+                limit: self.max_particles,
+            });
+        }
+        let n = cells.ceil() as i64;
         let mut x = Vec::new();
         let mut role = Vec::new();
         let mut key = Vec::new(); // |i|^2, exact on the lattice: radius lookups
