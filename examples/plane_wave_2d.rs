@@ -94,6 +94,7 @@ struct Outcome {
     wall_s: f64,
     field: Vec<(f64, f64, f64)>,
     dx: f64,
+    warnings: Vec<String>,
 }
 
 /// The parts of one run.
@@ -159,6 +160,7 @@ fn run(args: &Args, choice: Choice, dx: f64) -> Result<Outcome> {
         wall_s,
         field: o.field,
         dx,
+        warnings: o.warnings.iter().map(|w| w.to_string()).collect(),
     })
 }
 
@@ -216,6 +218,9 @@ fn main() -> ExitCode {
         }
     }
     let first = &outcomes[0];
+    for warning in &first.warnings {
+        eprintln!("warning: {warning}");
+    }
     let written = (|| -> std::result::Result<(), Box<dyn std::error::Error>> {
         let dir = common::out_dir(&args.out)?;
         common::write_csv(

@@ -1052,6 +1052,15 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
         &self.system.equations
     }
 
+    /// What makes the answer on the current particles unreliable without making it
+    /// invalid, as the equations see it after their latest geometry update
+    /// ([`AcousticEquations::warnings`]): for example
+    /// [`Warning::Disordered`](crate::stability::Warning::Disordered) for the
+    /// adjoint corrected operators off a lattice. Empty for the standard equations.
+    pub fn warnings(&self) -> Vec<crate::stability::Warning> {
+        self.system.equations.warnings()
+    }
+
     /// The source.
     pub fn source(&self) -> &S {
         &self.system.source

@@ -444,10 +444,7 @@ fn scene_sizes_are_capped_before_allocating() {
             h_ratio: 1e308,
             ..wave
         },
-        PlaneWave2d {
-            dx: 1e-5,
-            ..wave
-        },
+        PlaneWave2d { dx: 1e-5, ..wave },
     ] {
         assert!(
             matches!(bad.run::<f64>(), Err(Error::TooManyParticles { .. })),
@@ -463,11 +460,7 @@ fn scene_sizes_are_capped_before_allocating() {
         Err(Error::TooManyParticles { .. })
     ));
     assert!(matches!(
-        PointSource {
-            dx: 1e-5,
-            ..source
-        }
-        .run_2d::<f64>(),
+        PointSource { dx: 1e-5, ..source }.run_2d::<f64>(),
         Err(Error::TooManyParticles { .. })
     ));
 }

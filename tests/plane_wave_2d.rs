@@ -139,4 +139,14 @@ fn fourth_order_scheme_at_20_points_per_wavelength() {
         jittered.rel_err,
         o.rel_err
     );
+    assert!(o.warnings.is_empty(), "{:?}", o.warnings);
+    // The library says so: the disorder is above its threshold.
+    assert!(
+        matches!(
+            jittered.warnings.as_slice(),
+            [sph_acoustics::stability::Warning::Disordered { .. }]
+        ),
+        "{:?}",
+        jittered.warnings
+    );
 }

@@ -359,6 +359,10 @@ where
         self.inner.update_geometry(&with_images);
     }
 
+    fn warnings(&self) -> Vec<crate::stability::Warning> {
+        self.inner.warnings()
+    }
+
     /// Images are placed in open space: a periodic box is refused when there are walls.
     fn supports_periodic(&self) -> bool {
         self.walls.is_empty() && self.inner.supports_periodic()

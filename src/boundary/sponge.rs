@@ -283,6 +283,10 @@ where
         self.inner.update_geometry(context);
     }
 
+    fn warnings(&self) -> Vec<crate::stability::Warning> {
+        self.inner.warnings()
+    }
+
     /// `sigma_max dt <= 1` for every layer (the explicit damping's limit); then the
     /// inner equations' checks.
     fn check_scene(&self, particles: &crate::Particles<T, D>, support: T, dt: T) -> Result<()> {

@@ -8,7 +8,9 @@ use crate::engine::{Continuity, GeometryContext, Momentum, Pair, PairEquation, P
 use crate::error::Result;
 use crate::kernel::Kernel;
 use crate::neighbor::Domain;
-use crate::scalar::{add, Real};
+use crate::particles::Role;
+use crate::scalar::{add, norm_squared, Real};
+use crate::stability::Warning;
 
 /// Linearised acoustics with the kernel gradient correction in the momentum equation
 /// and the negative adjoint of that gradient as the divergence of the continuity
@@ -80,6 +82,8 @@ pub struct AdjointCorrectedAcoustics<T, const D: usize> {
     /// `L_i = M_i^{-1}` of every particle (symmetric), empty before the first
     /// geometry update.
     correction: Vec<[[T; D]; D]>,
+    /// [`disorder`](Self::disorder), NaN before the first geometry update.
+    disorder: f64,
 }
 
 impl<T: Real, const D: usize> AdjointCorrectedAcoustics<T, D> {
@@ -89,6 +93,7 @@ impl<T: Real, const D: usize> AdjointCorrectedAcoustics<T, D> {
         Ok(Self {
             base: LinearAcoustics::new(rho0, c0)?,
             correction: Vec::new(),
+            disorder: f64::NAN,
         })
     }
 
@@ -107,6 +112,19 @@ impl<T: Real, const D: usize> AdjointCorrectedAcoustics<T, D> {
     /// geometry update; empty before the first.
     pub fn correction_matrices(&self) -> &[[[T; D]; D]] {
         &self.correction
+    }
+
+    /// How far the particles are from a lattice, as this scheme sees it: the median over
+    /// the fluid particles of $h\,|L_i \sum_j V_j \nabla_i W_{ij}|$ (dimensionless),
+    /// from the latest geometry update (NaN before the first). The sum vanishes in a
+    /// complete symmetric neighbourhood, so the median is 0 on a lattice with free edges
+    /// and grows with the jitter (or, for moving particles, with the displacement over
+    /// the spacing); the divergence carries $2 L_i\mathbf u_i\cdot\sum_j V_j\nabla_i
+    /// W_{ij}$, which is then an error of that relative size. Above
+    /// [`MAX_DISORDER`](crate::stability::resolution::MAX_DISORDER) the
+    /// [`warnings`](AcousticEquations::warnings) say so.
+    pub fn disorder(&self) -> f64 {
+        self.disorder
     }
 
     #[inline(always)]
@@ -231,23 +249,51 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for AdjointCorrectedAcoust
         let particles = context.particles;
         let n = particles.len();
         let inv_rho0 = T::one() / self.base.rho0();
-        let mass = particles.mass();
+        let (mass, role) = (particles.mass(), particles.role());
         let mut correction = core::mem::take(&mut self.correction);
         correction.clear();
+        let mut zeroth = Vec::new();
         correction.extend((0..n).map(|i| {
             let mut m = [[T::zero(); D]; D];
+            let mut sum = [T::zero(); D];
             context.for_each_partner(i, &mut |j, xij, grad| {
                 let volume = mass[j] * inv_rho0;
                 for (a, row) in m.iter_mut().enumerate() {
                     let vx = volume * xij[a];
+                    sum[a] = sum[a] + volume * grad[a];
                     for (entry, &g) in row.iter_mut().zip(&grad) {
                         *entry = *entry - vx * g;
                     }
                 }
             });
-            invert(symmetrised(m)).unwrap_or_else(identity)
+            let l = invert(symmetrised(m)).unwrap_or_else(identity);
+            if role[i] == Role::Fluid {
+                let lb = apply(&l, sum);
+                zeroth.push((context.h * norm_squared(&lb).sqrt()).as_f64());
+            }
+            l
         }));
         self.correction = correction;
+        self.disorder = if zeroth.is_empty() {
+            0.0
+        } else {
+            let middle = zeroth.len() / 2;
+            *zeroth.select_nth_unstable_by(middle, f64::total_cmp).1
+        };
+    }
+
+    /// [`Warning::Disordered`] when [`disorder`](Self::disorder) exceeds
+    /// [`MAX_DISORDER`](crate::stability::resolution::MAX_DISORDER).
+    fn warnings(&self) -> Vec<Warning> {
+        let threshold = crate::stability::resolution::MAX_DISORDER;
+        if self.disorder > threshold {
+            vec![Warning::Disordered {
+                disorder: self.disorder,
+                threshold,
+            }]
+        } else {
+            Vec::new()
+        }
     }
 }
 

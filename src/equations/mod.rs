@@ -102,4 +102,11 @@ pub trait AcousticEquations<T: Real, const D: usize>:
     ) {
         let _ = context;
     }
+
+    /// What makes these equations' answer on the current particles unreliable without
+    /// making it invalid, from the latest geometry update
+    /// ([`Simulation::warnings`](crate::Simulation::warnings)); the default has none.
+    fn warnings(&self) -> Vec<crate::stability::Warning> {
+        Vec::new()
+    }
 }

@@ -15,7 +15,7 @@ use crate::phase::UnwrappedPhase;
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
 use crate::source::NoSource;
-use crate::stability::lattice_phase_speed;
+use crate::stability::{lattice_phase_speed, Warning};
 
 /// A plane wave `p = pA sin(k . x - omega t)` travelling at `angle_deg` from the x axis
 /// through a box periodic along both axes; strictly linear acoustics (fixed particles,
@@ -115,6 +115,8 @@ pub struct PlaneWave2dOutcome {
     pub field: Vec<(f64, f64, f64)>,
     /// Run statistics.
     pub stats: RunStats,
+    /// The equations' warnings after the build ([`Simulation::warnings`](crate::Simulation::warnings)).
+    pub warnings: Vec<Warning>,
 }
 
 /// [`cells_along`]'s count, in `f64` so that any input is counted without overflow.
@@ -312,6 +314,7 @@ impl PlaneWave2d {
             t_end: t,
             field,
             stats,
+            warnings: sim.warnings(),
         })
     }
 }

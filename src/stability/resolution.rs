@@ -23,6 +23,14 @@ pub const MIN_NEIGHBOURS_1D: usize = 5;
 /// [`Linearisation::Strict`](crate::Linearisation::Strict) does not depend on it.
 pub const MAX_LINEAR_AMPLITUDE: f64 = 1e-3;
 
+/// The disorder ([`AdjointCorrectedAcoustics::disorder`](crate::AdjointCorrectedAcoustics::disorder))
+/// above which the adjoint corrected operators are less accurate than on a lattice by
+/// more than their own error. On `plane_wave_2d` at 40 points per wavelength (the
+/// lattice-tuned kernel, h/dx 1.3, 3 periods) the disorder is 2.6 times the jitter (in
+/// spacings) and `rel_err` about `3.2e-3 + 4.9 disorder`: a jitter of 0.03% of dx gives
+/// 7.9e-4 and 5.0e-3, 0.1% gives 2.6e-3 and 1.3e-2, 1% gives 2.6e-2 and 0.127.
+pub const MAX_DISORDER: f64 = 1e-3;
+
 /// The resolution of a scene, for a wave of angular frequency `omega`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resolution {
@@ -61,6 +69,15 @@ pub enum Warning {
         /// The threshold.
         threshold: f64,
     },
+    /// The particles are off the lattice where an operator needs them on it
+    /// ([`MAX_DISORDER`]; see
+    /// [`AdjointCorrectedAcoustics::disorder`](crate::AdjointCorrectedAcoustics::disorder)).
+    Disordered {
+        /// The median over the fluid particles of `h |L_i sum_j V_j grad W_ij|`.
+        disorder: f64,
+        /// The threshold.
+        threshold: f64,
+    },
 }
 
 impl core::fmt::Display for Warning {
@@ -85,6 +102,15 @@ impl core::fmt::Display for Warning {
                 f,
                 "large amplitude: pA / (rho0 c0^2) = {mach:.3e}, above {threshold:.1e}: \
                  past the linear regime"
+            ),
+            Warning::Disordered {
+                disorder,
+                threshold,
+            } => write!(
+                f,
+                "disordered particles: zeroth-moment error {disorder:.3e}, above \
+                 {threshold:.1e}: the adjoint corrected operators lose their accuracy off \
+                 a lattice (use standard SPH, or particles on a lattice)"
             ),
         }
     }
