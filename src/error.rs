@@ -6,12 +6,29 @@
 
 use thiserror::Error as ThisError;
 
+/// A number in a message: as written (`0.35`, `1200`) between 1e-4 and 1e6 and zero,
+/// in scientific notation (`1e308`, `3.2e-9`) beyond, so that no message prints a
+/// 300-digit decimal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Number(pub f64);
+
+impl core::fmt::Display for Number {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let v = self.0;
+        if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 /// Everything that can go wrong when building or running a simulation.
 #[derive(Debug, Clone, PartialEq, ThisError)]
 #[non_exhaustive]
 pub enum Error {
     /// A parameter is out of its valid range (non-positive, non-finite, inconsistent).
-    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    #[error("invalid parameter `{name}` = {}: {reason}", Number(*value))]
     InvalidParameter {
         /// Name of the parameter, as in the API (`dx`, `h`, `c0`, ...).
         name: &'static str,
@@ -40,7 +57,7 @@ pub enum Error {
     },
 
     /// The requested time step is above the stability limit of the scheme.
-    #[error("time step {dt} s exceeds the stability limit {limit} s of the scheme")]
+    #[error("time step {} s exceeds the stability limit {} s of the scheme", Number(*dt), Number(*limit))]
     TimeStepAboveLimit {
         /// The requested time step in seconds.
         dt: f64,
@@ -49,7 +66,7 @@ pub enum Error {
     },
 
     /// A field became non-finite (NaN or infinite) during a run.
-    #[error("non-finite {field} at particle {particle}, step {step}, t = {time} s")]
+    #[error("non-finite {field} at particle {particle}, step {step}, t = {} s", Number(*time))]
     NonFinite {
         /// Name of the field (`drho`, `u`, `x`).
         field: &'static str,
@@ -63,8 +80,11 @@ pub enum Error {
 
     /// A field grew beyond the bound the run was given (the scheme is blowing up).
     #[error(
-        "unbounded growth of {field} at particle {particle}, step {step}, t = {time} s: \
-         |value| = {value} exceeds the bound {bound}"
+        "unbounded growth of {field} at particle {particle}, step {step}, t = {} s: \
+         |value| = {} exceeds the bound {}",
+        Number(*time),
+        Number(*value),
+        Number(*bound)
     )]
     Unbounded {
         /// Name of the field.
@@ -83,7 +103,7 @@ pub enum Error {
 
     /// Two particles (nearly) coincide: closer than
     /// [`OVERLAP_FRACTION`](crate::stability::OVERLAP_FRACTION) times `h`.
-    #[error("particles {i} and {j} overlap: {distance} m apart")]
+    #[error("particles {i} and {j} overlap: {} m apart", Number(*distance))]
     OverlappingParticles {
         /// The first particle.
         i: usize,
@@ -94,7 +114,7 @@ pub enum Error {
     },
 
     /// A scene would hold more lattice points than its limit; refused before allocating.
-    #[error("too many particles: the lattice holds {count} points, the limit is {limit}")]
+    #[error("too many particles: the lattice holds {} points, the limit is {limit}", Number(*count))]
     TooManyParticles {
         /// Lattice points asked for (a lower bound when the count overflowed).
         count: f64,
@@ -104,7 +124,11 @@ pub enum Error {
 
     /// A wall passes (nearly) through a lattice particle, which would (nearly) coincide
     /// with its own mirror image.
-    #[error("wall {wall} passes {distance} m from a lattice particle (closer than {clearance} m)")]
+    #[error(
+        "wall {wall} passes {} m from a lattice particle (closer than {} m)",
+        Number(*distance),
+        Number(*clearance)
+    )]
     WallThroughParticle {
         /// Index of the wall, in the order the scene was given them.
         wall: usize,

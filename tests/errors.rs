@@ -464,3 +464,42 @@ fn scene_sizes_are_capped_before_allocating() {
         Err(Error::TooManyParticles { .. })
     ));
 }
+
+/// The 1D scenes count too, and messages print large and small numbers in scientific
+/// notation instead of hundreds of digits.
+#[test]
+fn one_dimensional_scenes_count_and_messages_stay_short() {
+    use sph_acoustics::scene::{PulseReflection1d, SpongeTone1d};
+    let reflection = PulseReflection1d {
+        dx: 1e-308,
+        ..PulseReflection1d::default()
+    };
+    let err = reflection.run::<f64>().unwrap_err();
+    assert!(matches!(err, Error::TooManyParticles { .. }), "{err}");
+    assert!(err.to_string().len() < 120, "{err}");
+    let sponge = SpongeTone1d {
+        dx: 1e-12,
+        ..SpongeTone1d::default()
+    };
+    assert!(matches!(
+        sponge.run::<f64>(),
+        Err(Error::TooManyParticles { .. })
+    ));
+    let huge = Error::InvalidParameter {
+        name: "h_ratio",
+        value: 1e308,
+        reason: "must be finite",
+    };
+    assert_eq!(
+        huge.to_string(),
+        "invalid parameter `h_ratio` = 1e308: must be finite"
+    );
+    let small = Error::TimeStepAboveLimit {
+        dt: 3.2e-9,
+        limit: 0.00125,
+    };
+    assert_eq!(
+        small.to_string(),
+        "time step 3.2e-9 s exceeds the stability limit 0.00125 s of the scheme"
+    );
+}

@@ -10,3 +10,13 @@ pub use lattice_scene::{
     WallSet, Walls, DEFAULT_MAX_PARTICLES, WALL_CLEARANCE,
 };
 pub use region::Region;
+
+/// Refuses a particle count above `limit` with [`Error::TooManyParticles`](crate::Error::TooManyParticles)
+/// (a count computed in `f64` from user numbers, so that it cannot overflow; NaN is
+/// refused too). Scenes call it before they allocate.
+pub fn check_count(count: f64, limit: usize) -> crate::Result<()> {
+    if count.is_nan() || count > limit as f64 {
+        return Err(crate::Error::TooManyParticles { count, limit });
+    }
+    Ok(())
+}

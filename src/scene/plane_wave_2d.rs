@@ -211,12 +211,7 @@ impl PlaneWave2d {
         let min_cells = (2.0 * (support + 0.1 * h) / dx).ceil() + 2.0;
         let count = cells_count(theta.cos(), dx, self.wavelength, min_cells)
             * cells_count(theta.sin(), dx, self.wavelength, min_cells);
-        if count.is_nan() || count > self.max_particles as f64 {
-            return Err(Error::TooManyParticles {
-                count,
-                limit: self.max_particles,
-            });
-        }
+        crate::lattice::check_count(count, self.max_particles)?;
         let min_cells = min_cells as usize;
         let (nx, kx) = cells_along(theta.cos(), dx, self.wavelength, min_cells);
         let (ny, ky) = cells_along(theta.sin(), dx, self.wavelength, min_cells);

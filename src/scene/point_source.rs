@@ -322,12 +322,7 @@ impl PointSource {
             2 => core::f64::consts::PI * cells * cells,
             _ => 4.0 / 3.0 * core::f64::consts::PI * cells.powi(3),
         };
-        if ball.is_nan() || ball > self.max_particles as f64 {
-            return Err(Error::TooManyParticles {
-                count: ball,
-                limit: self.max_particles,
-            });
-        }
+        crate::lattice::check_count(ball, self.max_particles)?;
         let n = cells.ceil() as i64;
         let mut x = Vec::new();
         let mut role = Vec::new();

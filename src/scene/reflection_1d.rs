@@ -254,6 +254,11 @@ impl PulseReflection1d {
         } else {
             0.0
         };
+        // The wall run and the free run (twice as long, plus the pulse's reach).
+        crate::lattice::check_count(
+            (3.0 * (x_end + sponge) + 6.0 * self.sigma) / self.dx,
+            crate::lattice::DEFAULT_MAX_PARTICLES,
+        )?;
         let n = ((x_end + sponge) / self.dx).round() as usize;
         let x_wall = n as f64 * self.dx;
         let x_mirror = if self.end == PipeEnd::Absorbing {

@@ -148,6 +148,10 @@ impl SpongeTone1d {
         }
         let x_sponge = 4.0 * self.wavelength;
         let thickness = self.sponge_wavelengths * self.wavelength;
+        crate::lattice::check_count(
+            (2.0 * x_sponge + 2.0 * thickness) / self.dx,
+            crate::lattice::DEFAULT_MAX_PARTICLES,
+        )?;
         let n = ((x_sponge + thickness) / self.dx).round() as usize;
         let x_wall = n as f64 * self.dx;
         let t_end = (2.0 * x_wall - 0.5 * self.wavelength) / self.c0;
