@@ -100,7 +100,7 @@ struct Args {
     /// Output folder for the CSV and PNG files.
     #[arg(long, global = true, default_value = "out/paper")]
     out: PathBuf,
-    /// Worker threads for the sweeps (0: one per core).
+    /// Worker threads for the sweeps (0: one per core; at most 256).
     #[arg(long, global = true, default_value_t = 0)]
     jobs: usize,
     /// Clock that measures the cost of each case.

@@ -425,6 +425,9 @@ pub struct Simulation<
     max_steps: u64,
     limit: Option<StabilityLimit>,
     growth: GrowthGuard,
+    /// What the build found unreliable in the scene itself (the scalar's resolution of
+    /// the coordinates).
+    build_warnings: Vec<crate::stability::Warning>,
 }
 
 /// A [`Simulation`] of a lattice scene ([`LatticeScene::builder`](crate::LatticeScene::builder),
@@ -793,6 +796,8 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             .equations
             .check_scene(&system.particles, support, dt)?;
         let growth = GrowthGuard::new(self.settings.safety.growth_factor, &system.particles);
+        let build_warnings =
+            crate::stability::resolution::coordinate_warnings(system.particles.x(), system.h);
         system.drive(self.settings.t0);
         Ok(Simulation {
             system,
@@ -810,6 +815,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             max_steps: self.settings.max_steps,
             limit,
             growth,
+            build_warnings,
         })
     }
 }
@@ -965,11 +971,22 @@ where
         crate::stability::operator_max_frequency(&mut self.system, iterations)
     }
 
-    /// Acoustic pressure of particle `i` (Pa).
+    /// Acoustic pressure of particle `i` (Pa), `i` in the simulation's order
+    /// ([`original_indices`](Self::original_indices) maps it to the scene's).
+    ///
+    /// # Panics
+    /// If `i` is not below `particles().len()`; [`pressure_checked`](Self::pressure_checked)
+    /// returns `None` instead.
     pub fn pressure(&self, i: usize) -> T {
         self.system
             .equations
             .pressure(self.system.particles.drho()[i])
+    }
+
+    /// Acoustic pressure of particle `i` (Pa), `None` if there is no such particle.
+    pub fn pressure_checked(&self, i: usize) -> Option<T> {
+        let drho = *self.system.particles.drho().get(i)?;
+        Some(self.system.equations.pressure(drho))
     }
 
     /// Mutable access to the particles; the integrator's cached rates are dropped, the
@@ -1053,12 +1070,16 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
     }
 
     /// What makes the answer on the current particles unreliable without making it
-    /// invalid, as the equations see it after their latest geometry update
+    /// invalid: the scalar's resolution of the coordinates
+    /// ([`Warning::CoarseCoordinates`](crate::stability::Warning::CoarseCoordinates)),
+    /// and what the equations see after their latest geometry update
     /// ([`AcousticEquations::warnings`]): for example
     /// [`Warning::Disordered`](crate::stability::Warning::Disordered) for the
     /// adjoint corrected operators off a lattice. Empty for the standard equations.
     pub fn warnings(&self) -> Vec<crate::stability::Warning> {
-        self.system.equations.warnings()
+        let mut warnings = self.build_warnings.clone();
+        warnings.extend(self.system.equations.warnings());
+        warnings
     }
 
     /// The source.

@@ -503,3 +503,47 @@ fn one_dimensional_scenes_count_and_messages_stay_short() {
         "time step 3.2e-9 s exceeds the stability limit 0.00125 s of the scheme"
     );
 }
+
+/// `f32` far from the origin: the build says the coordinates are too coarse for the
+/// spacing; the same scene at the origin, or in `f64`, has no warning.
+#[test]
+fn coarse_coordinates_are_flagged() {
+    fn build<T: Real>(offset: f64) -> Vec<sph_acoustics::stability::Warning> {
+        let (side, dx) = (20, 0.01);
+        let x: Vec<[T; 2]> = (0..side * side)
+            .map(|k| {
+                [
+                    T::of(offset + (k % side) as f64 * dx),
+                    T::of((k / side) as f64 * dx),
+                ]
+            })
+            .collect();
+        let particles =
+            Particles::at_rest(x, T::of(1.2 * dx * dx), vec![Role::Fluid; side * side]).unwrap();
+        let equations = LinearAcoustics::new(T::of(1.2), T::of(343.0))
+            .unwrap()
+            .with_linearisation(Linearisation::Strict);
+        let h = 1.3 * dx;
+        SimulationBuilder::new(
+            particles,
+            equations,
+            NoSource,
+            T::of(h),
+            T::of(0.2 * h / 343.0),
+        )
+        .build()
+        .unwrap()
+        .warnings()
+    }
+    let far = build::<f32>(1e4);
+    assert!(
+        matches!(
+            far.as_slice(),
+            [sph_acoustics::stability::Warning::CoarseCoordinates { rounding, .. }] if *rounding > 0.05
+        ),
+        "{far:?}"
+    );
+    assert!(far[0].to_string().contains("f64"));
+    assert!(build::<f32>(0.0).is_empty());
+    assert!(build::<f64>(1e4).is_empty());
+}

@@ -267,6 +267,9 @@ where
     })
 }
 
+/// The most worker threads `--jobs` may ask for.
+pub const MAX_JOBS: usize = 256;
+
 /// Runs one case on the calling thread.
 pub fn run_case(case: &Case) -> Outcome {
     let pipe = case.pipe();
@@ -298,7 +301,12 @@ pub struct Runner {
 
 impl Runner {
     /// A runner on `jobs` threads (0: one per core).
+    /// A runner with `jobs` worker threads (0: one per core), at most [`MAX_JOBS`]: the
+    /// sweeps have a few hundred cases, and more threads than cores only share them.
     pub fn new(jobs: usize, quiet: bool) -> Result<Self, Box<dyn std::error::Error>> {
+        if jobs > MAX_JOBS {
+            return Err(format!("--jobs {jobs} is above {MAX_JOBS} (0 uses one per core)").into());
+        }
         let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
         Ok(Self {
             pool,

@@ -31,6 +31,33 @@ pub const MAX_LINEAR_AMPLITUDE: f64 = 1e-3;
 /// 7.9e-4 and 5.0e-3, 0.1% gives 2.6e-3 and 1.3e-2, 1% gives 2.6e-2 and 0.127.
 pub const MAX_DISORDER: f64 = 1e-3;
 
+/// `epsilon max |x| / h` above which the coordinates' round-off spoils the separations:
+/// a pair's `x_i - x_j` carries an absolute error of about `epsilon max |x|`, a relative
+/// error of the kernel gradient of that over `h`. An `f32` scene 1e4 m from the origin
+/// with dx 1 cm and h/dx 1.3 has 0.09 (reported 29% off `f64`); at the origin, 2e-6.
+pub const MAX_COORDINATE_ROUNDING: f64 = 1e-3;
+
+/// [`Warning::CoarseCoordinates`] for particles at `x` (m) with smoothing length `h`
+/// (m), when the scalar's round-off exceeds [`MAX_COORDINATE_ROUNDING`].
+pub fn coordinate_warnings<T: crate::scalar::Real, const D: usize>(
+    x: &[[T; D]],
+    h: T,
+) -> Vec<Warning> {
+    let largest = x
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.as_f64().abs()));
+    let rounding = T::epsilon().as_f64() * largest / h.as_f64();
+    if rounding > MAX_COORDINATE_ROUNDING {
+        vec![Warning::CoarseCoordinates {
+            rounding,
+            threshold: MAX_COORDINATE_ROUNDING,
+        }]
+    } else {
+        Vec::new()
+    }
+}
+
 /// The resolution of a scene, for a wave of angular frequency `omega`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resolution {
@@ -78,6 +105,14 @@ pub enum Warning {
         /// The threshold.
         threshold: f64,
     },
+    /// The scalar resolves the coordinates too coarsely for the spacing
+    /// ([`MAX_COORDINATE_ROUNDING`]): `f32` far from the origin.
+    CoarseCoordinates {
+        /// `epsilon max |x| / h`: the round-off of a pair's separation over `h`.
+        rounding: f64,
+        /// The threshold.
+        threshold: f64,
+    },
 }
 
 impl core::fmt::Display for Warning {
@@ -111,6 +146,15 @@ impl core::fmt::Display for Warning {
                 "disordered particles: zeroth-moment error {disorder:.3e}, above \
                  {threshold:.1e}: the adjoint corrected operators lose their accuracy off \
                  a lattice (use standard SPH, or particles on a lattice)"
+            ),
+            Warning::CoarseCoordinates {
+                rounding,
+                threshold,
+            } => write!(
+                f,
+                "coarse coordinates: epsilon max|x| / h = {rounding:.3e}, above \
+                 {threshold:.1e}: the separations lose that fraction of a smoothing length \
+                 to round-off (use f64, or coordinates centred on the scene)"
             ),
         }
     }
