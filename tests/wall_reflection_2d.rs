@@ -174,3 +174,31 @@ fn mirror_walls_rates_are_the_same_for_every_gradient_storage() {
         assert!(changed > 0, "the wall acts");
     }
 }
+
+/// At 6.7 points per wavelength standard SPH's lattice group velocity points backwards
+/// (-151 degrees for a packet sent at 30): the measurement would report -29.97 degrees.
+/// The scene refuses it, naming dx; the fourth-order scheme carries it (30.9 degrees).
+#[test]
+fn too_coarse_for_the_scheme_is_refused() {
+    use sph_acoustics::{CubicSpline, LatticeTuned, Operators};
+    let coarse = WallReflection2d {
+        dx: 0.15,
+        ..WallReflection2d::default()
+    };
+    let v = coarse.lattice_group_velocity(coarse.direction());
+    assert!(v[1] > 0.0, "the standard scheme's packet turns back: {v:?}");
+    assert!(matches!(
+        coarse.run::<f64>(),
+        Err(sph_acoustics::Error::InvalidParameter { name: "dx", .. })
+    ));
+    let fourth = WallReflection2d {
+        h_ratio: 1.3,
+        courant: 0.5 / 1.3,
+        operators: Operators::AdjointCorrected,
+        ..coarse
+    };
+    let kernel = LatticeTuned::new(CubicSpline, 1.3).unwrap();
+    let v = fourth.lattice_group_velocity_with(&kernel, fourth.direction());
+    let angle = v[0].atan2(-v[1]).to_degrees();
+    assert!((angle - 30.0).abs() < 2.0, "{angle}");
+}

@@ -32,7 +32,7 @@ mod wall_reflection_2d;
 
 pub use wall_reflection_2d::{
     WallReflection2d, WallReflectionCentroid, WallReflectionOutcome, WallReflectionSnapshot,
-    WALL_REFLECTION_MAX_PARTICLES,
+    MAX_GROUP_TURN_DEG, WALL_REFLECTION_MAX_PARTICLES,
 };
 
 mod plane_wave_2d;

@@ -19,6 +19,11 @@ use crate::stability::lattice_phase_speed;
 /// grazing angles need long domains (their length grows like `1 / cos(theta)`).
 pub const WALL_REFLECTION_MAX_PARTICLES: usize = 3_000_000;
 
+/// The largest angle (degrees) between the carrier's lattice group velocity and its
+/// direction of travel that [`WallReflection2d::run`] accepts: beyond it the packet
+/// does not go where the measurement follows it.
+pub const MAX_GROUP_TURN_DEG: f64 = 5.0;
+
 /// A Gaussian wave packet with a carrier, aimed at a flat rigid wall at the angle
 /// `angle_deg` from the wall's normal; strictly linear acoustics (fixed particles,
 /// [`Linearisation::Strict`]), cubic spline, [`CellList`] search, leap-frog.
@@ -543,6 +548,23 @@ impl WallReflection2d {
         let wall = Wall::rigid([T::zero(), T::zero()], [T::zero(), T::one()])?;
         let v_lattice = self.lattice_group_velocity_with(&kernel, self.direction());
         let group_speed = v_lattice[0].hypot(v_lattice[1]);
+        // The scheme must carry the packet roughly where it is sent: at too few points
+        // per wavelength the lattice group velocity turns away (standard SPH at dx
+        // 0.15 sends it back, at -151 degrees) and the measured angle means nothing.
+        let dir = self.direction();
+        let turn = (v_lattice[0] * dir[1] - v_lattice[1] * dir[0])
+            .atan2(v_lattice[0] * dir[0] + v_lattice[1] * dir[1])
+            .to_degrees()
+            .abs();
+        if !(turn <= MAX_GROUP_TURN_DEG && group_speed >= 0.5 * self.c0) {
+            return Err(Error::InvalidParameter {
+                name: "dx",
+                value: self.dx,
+                reason: "too coarse for this scheme: the carrier's lattice group velocity \
+                         turns more than 5 degrees from the direction of travel or falls \
+                         below c0 / 2 (use a finer dx or the fourth-order scheme)",
+            });
+        }
         let t_hit = self.path_to_wall() / group_speed;
         let t_end = 2.0 * t_hit;
         // Both runs take the same steps: sample the reflected wave every `stride` steps.
