@@ -57,7 +57,8 @@ impl<T: Real, const D: usize, K: Kernel<T, D>, B: Domain<T, D>> GeometryContext<
     /// Calls `partner(j, xij, grad)` for every partner of particle `i` within the
     /// kernel support: its neighbours (`xij = x_i - x_j` measured in the domain) and
     /// then its images, with $\nabla_i W$ at that separation.
-    pub fn for_each_partner(&self, i: usize, partner: &mut dyn FnMut(usize, [T; D], [T; D])) {
+    #[inline]
+    pub fn for_each_partner(&self, i: usize, mut partner: impl FnMut(usize, [T; D], [T; D])) {
         let x = self.particles.x();
         let support = self.kernel.support_radius(self.h);
         let support_squared = support * support;

@@ -84,6 +84,9 @@ pub struct AdjointCorrectedAcoustics<T, const D: usize> {
     correction: Vec<[[T; D]; D]>,
     /// [`disorder`](Self::disorder), NaN before the first geometry update.
     disorder: f64,
+    /// The fluid particles' zeroth-moment errors (scratch of the geometry update, kept
+    /// so that moving particles allocate nothing per step).
+    zeroth: Vec<f64>,
 }
 
 impl<T: Real, const D: usize> AdjointCorrectedAcoustics<T, D> {
@@ -94,6 +97,7 @@ impl<T: Real, const D: usize> AdjointCorrectedAcoustics<T, D> {
             base: LinearAcoustics::new(rho0, c0)?,
             correction: Vec::new(),
             disorder: f64::NAN,
+            zeroth: Vec::new(),
         })
     }
 
@@ -252,11 +256,12 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for AdjointCorrectedAcoust
         let (mass, role) = (particles.mass(), particles.role());
         let mut correction = core::mem::take(&mut self.correction);
         correction.clear();
-        let mut zeroth = Vec::new();
+        let mut zeroth = core::mem::take(&mut self.zeroth);
+        zeroth.clear();
         correction.extend((0..n).map(|i| {
             let mut m = [[T::zero(); D]; D];
             let mut sum = [T::zero(); D];
-            context.for_each_partner(i, &mut |j, xij, grad| {
+            context.for_each_partner(i, |j, xij, grad| {
                 let volume = mass[j] * inv_rho0;
                 for (a, row) in m.iter_mut().enumerate() {
                     let vx = volume * xij[a];
@@ -280,6 +285,7 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for AdjointCorrectedAcoust
             let middle = zeroth.len() / 2;
             *zeroth.select_nth_unstable_by(middle, f64::total_cmp).1
         };
+        self.zeroth = zeroth;
     }
 
     /// [`Warning::Disordered`] when [`disorder`](Self::disorder) exceeds
