@@ -8,9 +8,9 @@
 //! cargo run --release --example plane_wave_2d -- --pareto        # error against wall time
 //! ```
 //!
-//! `--scheme fourth-order` (the default) runs the fourth-order kernel with the adjoint
-//! pair of corrected operators at h/dx 2 and c0 dt / dx = 0.3; `--scheme standard` the
-//! paper's standard SPH (cubic spline, h/dx 2, C 1). `--kernel`, `--h-ratio` and
+//! `--scheme fourth-order` (the default) runs the lattice-tuned cubic spline with the
+//! adjoint pair of corrected operators at h/dx 1.3 and c0 dt / dx = 0.5; `--scheme
+//! standard` the paper's standard SPH (cubic spline, h/dx 2, C 1). `--kernel`, `--h-ratio` and
 //! `--courant` override the scheme's parts. `--pareto` runs both schemes at 10 to 80
 //! points per wavelength (standard to 226) and writes `pareto.csv`/`pareto.png` (rel_err against wall
 //! time). `--jitter J` displaces every particle randomly by up to `J dx` along each
@@ -21,13 +21,14 @@
 //! whole numbers of particles, which fixes the actual angle and wavelength, both
 //! reported), periodic along both axes, so exactly one wavelength fits along each axis
 //! and the wave never meets a boundary. Strictly linear equations (fixed particles),
-//! cubic spline, cell-list search, leap-frog. The phase is followed step by step from
+//! the scheme's kernel and operators, cell-list search, leap-frog. The phase is followed step by step from
 //! the field's projection on `sin(k.x)` and `cos(k.x)`, and compared with the lattice
 //! analysis (`stability::lattice_symbol` and the leap-frog's `sin(w dt/2)`).
 //! The summary line names the scheme (`scheme=`).
 //! Writes `field.csv` and `field.png` (the pressure at the end) into `--out`; the last
-//! line is `rel_err=.. phase_speed_ratio=.. predicted_ratio=.. amplitude_ratio=..
-//! angle_deg=.. particles=.. steps=.. wall_s=..` (and `order=..` with `--convergence`).
+//! line is `scheme=.. kernel=.. h_ratio=.. courant=.. rel_err=.. phase_speed_ratio=..
+//! predicted_ratio=.. amplitude_ratio=.. angle_deg=.. particles=.. steps=.. wall_s=..`
+//! (and `order=..` with `--convergence`).
 
 mod common;
 
@@ -116,13 +117,11 @@ impl Choice {
         }
     }
 
-    /// `scheme=` of the summary line: the scheme's name, or `custom` with another kernel.
+    /// `scheme=` of the summary line: the scheme's name, or `custom` when a part is
+    /// overridden.
     fn name(&self) -> &'static str {
-        if self.kernel == self.scheme.kernel() {
-            self.scheme.name()
-        } else {
-            "custom"
-        }
+        self.scheme
+            .name_with(self.kernel, self.h_ratio, self.courant)
     }
 }
 

@@ -5,18 +5,23 @@
 //! cargo run --release --example point_source -- --dim 3
 //! cargo run --release --example point_source -- --dim 2 --dx 0.025
 //! cargo run --release --example point_source -- --dim 2 --convergence   # three spacings, fitted order
+//! cargo run --release --example point_source -- --dim 3 --scheme standard
 //! ```
 //!
 //! The scene is `sph_acoustics::scene::PointSource` (wavelength 1 m, source radius
 //! 0.35 m, a tone switched on over half a period, 2.25 periods, strictly linear
-//! equations, cell list, leap-frog at C 1, cubic spline at h/dx 1.3). Writes into `--out`: `field.csv`/`field.png` (the
+//! equations, cell list, leap-frog; `--scheme fourth-order`, the default: the lattice-tuned
+//! cubic spline with the adjoint corrected operators at h/dx 1.3 and c0 dt / dx = 0.5,
+//! dx 1/24 (2D) and 1/12 (3D); `--scheme standard`: cubic spline at h/dx 1.3, C 1, dx 1/40
+//! and 1/16). Writes into `--out`: `field.csv`/`field.png` (the
 //! pressure at the end time in the plane z = 0, or the whole 2D domain),
 //! `profile.csv`/`profile.png` (p against r at the end time, SPH and exact),
 //! `microphones.csv`/`decay.png` (the peak |p| over the run at particles on rays from the
 //! centre, SPH and exact, with the analytic `a/r` (3D) or far-field `sqrt(a/r)` (2D)
 //! amplitude curve). The last line is `dim=.. rel_err=.. decay_measured=..
-//! decay_exact=.. decay_theory=.. amp_err=.. edge_p=.. dx=.. kernel=.. particles=..
-//! steps=.. wall_s=..` (and `order=..` with `--convergence`).
+//! decay_exact=.. decay_theory=.. amp_err=.. edge_p=.. dx=.. scheme=.. kernel=..
+//! h_ratio=.. courant=.. particles=.. steps=.. wall_s=..` (and `order=..` with
+//! `--convergence`).
 
 mod common;
 
@@ -91,13 +96,11 @@ impl Choice {
         }
     }
 
-    /// `scheme=` of the summary line: the scheme's name, or `custom` with another kernel.
+    /// `scheme=` of the summary line: the scheme's name, or `custom` when a part is
+    /// overridden.
     fn name(&self) -> &'static str {
-        if self.kernel == self.scheme.kernel() {
-            self.scheme.name()
-        } else {
-            "custom"
-        }
+        self.scheme
+            .name_with(self.kernel, self.h_ratio, self.courant)
     }
 
     /// The default spacing (m) in `dim` dimensions.

@@ -3,18 +3,21 @@
 //!
 //! ```text
 //! cargo run --release --example wall_reflection_2d -- [--angle-deg 30] [--dx 0.05] [--out DIR]
+//! cargo run --release --example wall_reflection_2d -- --scheme standard
 //! ```
 //!
 //! A Gaussian packet (sigma 1 m) with a carrier (wavelength 1 m) travels at
 //! `--angle-deg` from the normal towards the rigid wall `y = 0` (`MirrorWalls`), in
-//! strictly linear acoustics (cubic spline, h/dx 2, cell list, leap-frog, C 1); a
+//! strictly linear acoustics (`--scheme fourth-order`, the default: the lattice-tuned
+//! cubic spline with the adjoint corrected operators, h/dx 1.3, c0 dt / dx = 0.5;
+//! `--scheme standard`: cubic spline, h/dx 2, C 1; cell list, leap-frog); a
 //! second run without the wall (the fluid continued below `y = 0`) is the free
 //! reference. See `scene::WallReflection2d` for what is measured. Writes into `--out`:
 //! `field_before.png`, `field_during.png`, `field_after.png` (the wall run's pressure at
 //! the start, when the packet's centre meets the wall and at the end),
 //! `field_free.png` (the free run at the end), `path.png` (the packet's centroid),
 //! `fields.csv` and `path.csv`. The last line is `angle_measured=.. angle_exact=..
-//! r_measured=.. r_exact=.. .. wall_s=..`.
+//! r_measured=.. r_exact=.. .. scheme=.. kernel=.. h_ratio=.. courant=.. .. wall_s=..`.
 
 mod common;
 
@@ -239,11 +242,7 @@ fn main() -> ExitCode {
         o.travel_decay,
         case.lattice_angle_deg,
         case.dx,
-        if kernel == args.scheme.kernel() {
-            args.scheme.name()
-        } else {
-            "custom"
-        },
+        args.scheme.name_with(kernel, case.h_ratio, case.courant),
         kernel.name(),
         case.h_ratio,
         case.courant,

@@ -778,6 +778,9 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             source: self.source,
         };
         system.rebuild_neighbors();
+        // The pair gradients and the equations' geometry now, so that the warnings and
+        // the geometry are there whether or not the stability estimate runs.
+        system.update_gradients();
         let support = system.kernel.support_radius(system.h);
         check_pairs(
             &system.particles,

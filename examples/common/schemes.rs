@@ -58,6 +58,20 @@ impl SchemeName {
         }
     }
 
+    /// The name for `scheme=`: this scheme's, or `custom` when the kernel, h/dx or Courant
+    /// number differs from the scheme's own (the standard scheme's h/dx and Courant number
+    /// are the example's, so only its kernel counts).
+    pub fn name_with(self, kernel: KernelName, h_ratio: f64, courant: f64) -> &'static str {
+        let same =
+            |own: Option<f64>, used: f64| own.map_or(true, |v| (v - used).abs() <= 1e-12 * v);
+        if kernel == self.kernel() && same(self.h_ratio(), h_ratio) && same(self.courant(), courant)
+        {
+            self.name()
+        } else {
+            "custom"
+        }
+    }
+
     /// The kernel.
     pub fn kernel(self) -> KernelName {
         match self {

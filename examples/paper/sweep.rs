@@ -300,7 +300,6 @@ pub struct Runner {
 }
 
 impl Runner {
-    /// A runner on `jobs` threads (0: one per core).
     /// A runner with `jobs` worker threads (0: one per core), at most [`MAX_JOBS`]: the
     /// sweeps have a few hundred cases, and more threads than cores only share them.
     pub fn new(jobs: usize, quiet: bool) -> Result<Self, Box<dyn std::error::Error>> {

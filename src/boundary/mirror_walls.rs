@@ -138,7 +138,12 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
         E: PairEquation<T, D, R>,
     {
         let particles = context.particles;
-        let (x, mass) = (particles.x(), particles.mass());
+        let (x, u, drho, mass) = (
+            particles.x(),
+            particles.u(),
+            particles.drho(),
+            particles.mass(),
+        );
         let (kernel, h) = (context.kernel, context.h);
         let support = kernel.support_radius(h);
         let support_squared = support * support;
@@ -153,14 +158,14 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
             particles,
             context.neighbors,
             support,
-            |j, x_image, u_image, drho_image| {
+            |j, x_image, u_image, drho_image, reflect| {
                 let xij = sub(&x[i], &x_image);
                 let rij_squared = norm_squared(&xij);
                 if rij_squared >= support_squared {
                     return;
                 }
                 let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
-                let image = PairEquation::<T, D, R>::initialize(
+                let image = PairEquation::<T, D, R>::image_values(
                     &self.inner,
                     &ParticleState {
                         x: x_image,
@@ -169,6 +174,14 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
                         mass: mass[j],
                         index: j,
                     },
+                    &ParticleState {
+                        x: x[j],
+                        u: u[j],
+                        drho: drho[j],
+                        mass: mass[j],
+                        index: j,
+                    },
+                    reflect,
                 );
                 let pair = Pair { xij, grad };
                 PairEquation::<T, D, R>::pair(
@@ -194,10 +207,10 @@ struct WallImages<'a, T, const D: usize> {
 }
 
 impl<T: Real, const D: usize> WallImages<'_, T, D> {
-    /// Calls `image(j, x_image, u_image, drho_image)` for the image of `i` and of every
-    /// neighbour of `i` across each wall within `support` of `i`, and across each corner
-    /// set `i` is near (images beyond the support included: the caller tests the
-    /// distance).
+    /// Calls `image(j, x_image, u_image, drho_image, reflect)` for the image of `i` and
+    /// of every neighbour of `i` across each wall within `support` of `i`, and across each
+    /// corner set `i` is near (images beyond the support included: the caller tests the
+    /// distance); `reflect` is the walls' map of velocities.
     #[inline(always)]
     fn visit(
         &self,
@@ -205,7 +218,7 @@ impl<T: Real, const D: usize> WallImages<'_, T, D> {
         particles: &Particles<T, D>,
         neighbors: &NeighborList,
         support: T,
-        mut image: impl FnMut(usize, [T; D], [T; D], T),
+        mut image: impl FnMut(usize, [T; D], [T; D], T, &dyn Fn([T; D]) -> [T; D]),
     ) {
         let (x, u, drho) = (particles.x(), particles.u(), particles.drho());
         let row = neighbors.neighbors(i);
@@ -219,7 +232,8 @@ impl<T: Real, const D: usize> WallImages<'_, T, D> {
                     continue;
                 }
                 let (u_image, drho_image) = wall.image_state(&u[j], drho[j]);
-                image(j, wall.image_point(&x[j]), u_image, drho_image);
+                let reflect = |v: [T; D]| wall.image_state(&v, T::zero()).0;
+                image(j, wall.image_point(&x[j]), u_image, drho_image, &reflect);
             }
         }
         for corner in self.corners {
@@ -243,7 +257,13 @@ impl<T: Real, const D: usize> WallImages<'_, T, D> {
                     xj = wall.image_point(&xj);
                     (uj, dj) = wall.image_state(&uj, dj);
                 }
-                image(j, xj, uj, dj);
+                let reflect = |mut v: [T; D]| {
+                    for &w in corner {
+                        v = self.walls[w].image_state(&v, T::zero()).0;
+                    }
+                    v
+                };
+                image(j, xj, uj, dj, &reflect);
             }
         }
     }
@@ -258,7 +278,7 @@ impl<T: Real, const D: usize> ImagePartners<T, D> for WallImages<'_, T, D> {
         support: T,
         image: &mut dyn FnMut(usize, [T; D]),
     ) {
-        self.visit(i, particles, neighbors, support, |j, x_image, _, _| {
+        self.visit(i, particles, neighbors, support, |j, x_image, _, _, _| {
             image(j, x_image)
         });
     }
@@ -306,6 +326,16 @@ macro_rules! walls_rate {
             #[inline(always)]
             fn has_images(&self) -> bool {
                 !self.walls.is_empty() || PairEquation::<T, D, $rate>::has_images(&self.inner)
+            }
+
+            #[inline(always)]
+            fn image_values(
+                &self,
+                image: &ParticleState<T, D>,
+                original: &ParticleState<T, D>,
+                reflect: &dyn Fn([T; D]) -> [T; D],
+            ) -> Self::Values {
+                PairEquation::<T, D, $rate>::image_values(&self.inner, image, original, reflect)
             }
 
             fn add_images<K: Kernel<T, D>>(

@@ -206,6 +206,16 @@ macro_rules! forward_to_inner {
         }
 
         #[inline(always)]
+        fn image_values(
+            &self,
+            image: &ParticleState<T, D>,
+            original: &ParticleState<T, D>,
+            reflect: &dyn Fn([T; D]) -> [T; D],
+        ) -> Self::Values {
+            PairEquation::<T, D, $rate>::image_values(&self.inner, image, original, reflect)
+        }
+
+        #[inline(always)]
         fn add_images<K: Kernel<T, D>>(
             &self,
             context: &RowContext<'_, T, D, K>,

@@ -190,6 +190,26 @@ pub trait PairEquation<T: Real, const D: usize, R>: Sync {
     /// The rate of a fluid particle in state `particle` from its row's sum.
     fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> Self::Rate;
 
+    /// The values of a mirror image of a particle, for wall wrappers such as
+    /// [`MirrorWalls`](crate::MirrorWalls): `image` is the image's state (position,
+    /// velocity and density perturbation as the wall mirrors them, the index of the
+    /// particle imaged), `original` the particle's own state, and `reflect` the wall's
+    /// linear map of velocities (`image.u == reflect(original.u)`). The default,
+    /// `initialize(image)`, is right for values that depend on the state pointwise; values
+    /// that apply per-particle geometry to a velocity (a correction matrix `L_j u_j`) must
+    /// mirror the product instead, `reflect(L_j u_j)`, since the image's own matrix is the
+    /// mirrored one.
+    #[inline(always)]
+    fn image_values(
+        &self,
+        image: &ParticleState<T, D>,
+        original: &ParticleState<T, D>,
+        reflect: &dyn Fn([T; D]) -> [T; D],
+    ) -> Self::Values {
+        let _ = (original, reflect);
+        self.initialize(image)
+    }
+
     /// Whether the equation adds terms of partners that are not particles
     /// ([`add_images`](Self::add_images)); the engine skips that pass when `false` (the
     /// default).

@@ -75,7 +75,7 @@ use crate::stability::Warning;
 /// assert_eq!(sim.equations().correction_matrices().len(), side * side);
 /// # Ok::<(), sph_acoustics::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct AdjointCorrectedAcoustics<T, const D: usize> {
     /// The medium, equation of state and density factors (shared with the standard form).
     base: LinearAcoustics<T>,
@@ -87,6 +87,14 @@ pub struct AdjointCorrectedAcoustics<T, const D: usize> {
     /// The fluid particles' zeroth-moment errors (scratch of the geometry update, kept
     /// so that moving particles allocate nothing per step).
     zeroth: Vec<f64>,
+}
+
+/// Equal when the medium and the correction matrices are (the disorder follows from
+/// them; it is NaN before the first geometry update).
+impl<T: PartialEq, const D: usize> PartialEq for AdjointCorrectedAcoustics<T, D> {
+    fn eq(&self, other: &Self) -> bool {
+        self.base == other.base && self.correction == other.correction
+    }
 }
 
 impl<T: Real, const D: usize> AdjointCorrectedAcoustics<T, D> {
@@ -185,6 +193,21 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for AdjointCorrecte
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: T) -> T {
         -self.density(particle.drho) * sum
+    }
+
+    /// The image of particle `j` carries its mirrored `L_j u_j`: the image's own matrix
+    /// is the mirrored `L_j`, so that the walls keep the divergence the adjoint.
+    #[inline(always)]
+    fn image_values(
+        &self,
+        image: &ParticleState<T, D>,
+        original: &ParticleState<T, D>,
+        reflect: &dyn Fn([T; D]) -> [T; D],
+    ) -> ([T; D], T) {
+        (
+            reflect(apply(&self.matrix(original.index), original.u)),
+            image.mass / self.density(image.drho),
+        )
     }
 }
 

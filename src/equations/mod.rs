@@ -73,7 +73,7 @@ pub trait AcousticEquations<T: Real, const D: usize>:
     }
 
     /// Whether the rates hold in a periodic box. The engine measures every pair's
-    /// separation in the simulation's [`Domain`](crate::Domain), so the default is
+    /// separation in the simulation's [`Domain`], so the default is
     /// `true`; equations that place partners in open space (mirror images) say `false`,
     /// and the simulation builder then refuses a periodic box.
     fn supports_periodic(&self) -> bool {

@@ -428,7 +428,7 @@ impl WallReflection2d {
                 corrected,
                 Some(self.courant),
             )
-            .unwrap_or(1.0);
+            .unwrap_or(f64::NAN);
             self.c0 * kv[0].hypot(kv[1]) * ratio
         };
         let step = 1e-4 * k;
