@@ -34,11 +34,10 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{KernelName, SchemeName};
+use common::schemes::{KernelName, KernelVisitor, SchemeName};
 use sph_acoustics::scene::PlaneWave2d;
-use sph_acoustics::{
-    CubicSpline, FourthOrder, LatticeTuned, QuinticSpline, Result, WendlandC2, WendlandC4,
-};
+use sph_acoustics::scene::PlaneWave2dOutcome;
+use sph_acoustics::{Kernel, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -137,16 +136,14 @@ fn run(args: &Args, choice: Choice, dx: f64) -> Result<Outcome> {
         ..PlaneWave2d::default()
     };
     let start = Instant::now();
-    let o = match choice.kernel {
-        KernelName::Cubic => wave.run_with::<f64, _>(CubicSpline),
-        KernelName::WendlandC2 => wave.run_with::<f64, _>(WendlandC2),
-        KernelName::WendlandC4 => wave.run_with::<f64, _>(WendlandC4),
-        KernelName::Quintic => wave.run_with::<f64, _>(QuinticSpline),
-        KernelName::Cubic4 => wave.run_with::<f64, _>(FourthOrder::new(CubicSpline)),
-        KernelName::CubicTuned => {
-            wave.run_with::<f64, _>(LatticeTuned::new(CubicSpline, choice.h_ratio)?)
+    struct Run(PlaneWave2d);
+    impl KernelVisitor<2> for Run {
+        type Output = Result<PlaneWave2dOutcome>;
+        fn visit<K: Kernel<f64, 2> + Copy>(self, kernel: K) -> Self::Output {
+            self.0.run_with::<f64, _>(kernel)
         }
-    }?;
+    }
+    let o = choice.kernel.with(choice.h_ratio, Run(wave))??;
     let wall_s = start.elapsed().as_secs_f64();
     Ok(Outcome {
         rel_err: o.rel_err,

@@ -27,7 +27,7 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{KernelName, SchemeName};
+use common::schemes::{KernelName, KernelVisitor, SchemeName};
 use sph_acoustics::scene::{PointSource, PointSourceOutcome};
 use sph_acoustics::*;
 use std::path::PathBuf;
@@ -126,24 +126,25 @@ fn run(args: &Args, choice: Choice, dx: f64) -> Result<(PointSourceOutcome, f64)
         ..PointSource::default()
     };
     let start = Instant::now();
-    let outcome = match (args.dim, choice.kernel) {
-        (2, KernelName::Cubic) => case.run_2d_with::<f64, _>(CubicSpline),
-        (2, KernelName::WendlandC2) => case.run_2d_with::<f64, _>(WendlandC2),
-        (2, KernelName::WendlandC4) => case.run_2d_with::<f64, _>(WendlandC4),
-        (2, KernelName::Quintic) => case.run_2d_with::<f64, _>(QuinticSpline),
-        (2, KernelName::Cubic4) => case.run_2d_with::<f64, _>(FourthOrder::new(CubicSpline)),
-        (2, KernelName::CubicTuned) => {
-            case.run_2d_with::<f64, _>(LatticeTuned::new(CubicSpline, choice.h_ratio)?)
+    struct Run2(PointSource);
+    impl KernelVisitor<2> for Run2 {
+        type Output = Result<PointSourceOutcome>;
+        fn visit<K: Kernel<f64, 2> + Copy>(self, kernel: K) -> Self::Output {
+            self.0.run_2d_with::<f64, _>(kernel)
         }
-        (_, KernelName::Cubic) => case.run_3d_with::<f64, _>(CubicSpline),
-        (_, KernelName::WendlandC2) => case.run_3d_with::<f64, _>(WendlandC2),
-        (_, KernelName::WendlandC4) => case.run_3d_with::<f64, _>(WendlandC4),
-        (_, KernelName::Quintic) => case.run_3d_with::<f64, _>(QuinticSpline),
-        (_, KernelName::Cubic4) => case.run_3d_with::<f64, _>(FourthOrder::new(CubicSpline)),
-        (_, KernelName::CubicTuned) => {
-            case.run_3d_with::<f64, _>(LatticeTuned::new(CubicSpline, choice.h_ratio)?)
+    }
+    struct Run3(PointSource);
+    impl KernelVisitor<3> for Run3 {
+        type Output = Result<PointSourceOutcome>;
+        fn visit<K: Kernel<f64, 3> + Copy>(self, kernel: K) -> Self::Output {
+            self.0.run_3d_with::<f64, _>(kernel)
         }
-    }?;
+    }
+    let outcome = if args.dim == 2 {
+        choice.kernel.with(choice.h_ratio, Run2(case))??
+    } else {
+        choice.kernel.with(choice.h_ratio, Run3(case))??
+    };
     Ok((outcome, start.elapsed().as_secs_f64()))
 }
 

@@ -23,11 +23,9 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{KernelName, SchemeName};
+use common::schemes::{KernelName, KernelVisitor, SchemeName};
 use sph_acoustics::scene::{WallReflection2d, WallReflectionOutcome};
-use sph_acoustics::{
-    CubicSpline, FourthOrder, LatticeTuned, QuinticSpline, WendlandC2, WendlandC4,
-};
+use sph_acoustics::Kernel;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -205,16 +203,14 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let start = Instant::now();
-    let outcome = match kernel {
-        KernelName::Cubic => case.run_with::<f64, _>(CubicSpline),
-        KernelName::WendlandC2 => case.run_with::<f64, _>(WendlandC2),
-        KernelName::WendlandC4 => case.run_with::<f64, _>(WendlandC4),
-        KernelName::Quintic => case.run_with::<f64, _>(QuinticSpline),
-        KernelName::Cubic4 => case.run_with::<f64, _>(FourthOrder::new(CubicSpline)),
-        KernelName::CubicTuned => {
-            LatticeTuned::new(CubicSpline, case.h_ratio).and_then(|k| case.run_with::<f64, _>(k))
+    struct Run(WallReflection2d);
+    impl KernelVisitor<2> for Run {
+        type Output = sph_acoustics::Result<WallReflectionOutcome>;
+        fn visit<K: Kernel<f64, 2> + Copy>(self, kernel: K) -> Self::Output {
+            self.0.run_with::<f64, _>(kernel)
         }
-    };
+    }
+    let outcome = kernel.with(case.h_ratio, Run(case)).and_then(|r| r);
     let o = match outcome {
         Ok(o) => o,
         Err(e) => {

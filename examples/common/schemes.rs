@@ -202,21 +202,26 @@ impl Scheme {
         c0: f64,
         visitor: V,
     ) -> Result<V::Output> {
-        match self.kernel {
-            KernelName::Cubic => self.with_kernel(rho0, c0, CubicSpline, visitor),
-            KernelName::WendlandC2 => self.with_kernel(rho0, c0, WendlandC2, visitor),
-            KernelName::WendlandC4 => self.with_kernel(rho0, c0, WendlandC4, visitor),
-            KernelName::Quintic => self.with_kernel(rho0, c0, QuinticSpline, visitor),
-            KernelName::Cubic4 => {
-                self.with_kernel(rho0, c0, FourthOrder::new(CubicSpline), visitor)
-            }
-            KernelName::CubicTuned => self.with_kernel(
-                rho0,
-                c0,
-                LatticeTuned::new(CubicSpline, self.h_ratio)?,
-                visitor,
-            ),
+        struct Parts<'a, V> {
+            scheme: &'a Scheme,
+            rho0: f64,
+            c0: f64,
+            visitor: V,
         }
+        impl<const D: usize, V: SchemeVisitor<D>> KernelVisitor<D> for Parts<'_, V> {
+            type Output = Result<V::Output>;
+            fn visit<K: Kernel<f64, D> + Copy>(self, kernel: K) -> Self::Output {
+                self.scheme
+                    .with_kernel(self.rho0, self.c0, kernel, self.visitor)
+            }
+        }
+        let parts = Parts {
+            scheme: self,
+            rho0,
+            c0,
+            visitor,
+        };
+        self.kernel.with(self.h_ratio, parts)?
     }
 
     fn with_kernel<const D: usize, K: Kernel<f64, D> + Copy, V: SchemeVisitor<D>>(
@@ -254,13 +259,41 @@ impl Scheme {
 
     /// Runs `f` with the kernel alone (for analyses that need no simulation).
     pub fn kernel_value<const D: usize, R>(&self, f: impl KernelFn<D, R>) -> Result<R> {
-        Ok(match self.kernel {
-            KernelName::Cubic => f.call(&CubicSpline),
-            KernelName::WendlandC2 => f.call(&WendlandC2),
-            KernelName::WendlandC4 => f.call(&WendlandC4),
-            KernelName::Quintic => f.call(&QuinticSpline),
-            KernelName::Cubic4 => f.call(&FourthOrder::new(CubicSpline)),
-            KernelName::CubicTuned => f.call(&LatticeTuned::new(CubicSpline, self.h_ratio)?),
+        struct ByReference<F, R>(F, core::marker::PhantomData<R>);
+        impl<const D: usize, R, F: KernelFn<D, R>> KernelVisitor<D> for ByReference<F, R> {
+            type Output = R;
+            fn visit<K: Kernel<f64, D> + Copy>(self, kernel: K) -> R {
+                self.0.call(&kernel)
+            }
+        }
+        self.kernel
+            .with(self.h_ratio, ByReference(f, core::marker::PhantomData))
+    }
+}
+
+/// Something to do with an owned kernel in `D` dimensions; see [`KernelName::with`].
+pub trait KernelVisitor<const D: usize> {
+    /// What the visit returns.
+    type Output;
+    /// Called once with the kernel.
+    fn visit<K: Kernel<f64, D> + Copy>(self, kernel: K) -> Self::Output;
+}
+
+impl KernelName {
+    /// Builds the named kernel (`cubic-tuned` tuned for `h_ratio`) and calls `visitor`
+    /// with it: the one place a kernel name becomes a type.
+    pub fn with<const D: usize, V: KernelVisitor<D>>(
+        self,
+        h_ratio: f64,
+        visitor: V,
+    ) -> Result<V::Output> {
+        Ok(match self {
+            KernelName::Cubic => visitor.visit(CubicSpline),
+            KernelName::WendlandC2 => visitor.visit(WendlandC2),
+            KernelName::WendlandC4 => visitor.visit(WendlandC4),
+            KernelName::Quintic => visitor.visit(QuinticSpline),
+            KernelName::Cubic4 => visitor.visit(FourthOrder::new(CubicSpline)),
+            KernelName::CubicTuned => visitor.visit(LatticeTuned::new(CubicSpline, h_ratio)?),
         })
     }
 }
