@@ -34,7 +34,7 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{KernelName, KernelVisitor, SchemeName};
+use common::schemes::{Choice, KernelName, KernelVisitor, SchemeName};
 use sph_acoustics::scene::PlaneWave2d;
 use sph_acoustics::scene::PlaneWave2dOutcome;
 use sph_acoustics::{Kernel, Result};
@@ -97,31 +97,14 @@ struct Outcome {
     warnings: Vec<String>,
 }
 
-/// The parts of one run.
-#[derive(Debug, Clone, Copy)]
-struct Choice {
-    scheme: SchemeName,
-    kernel: KernelName,
-    h_ratio: f64,
-    courant: f64,
-}
-
-impl Choice {
-    fn of(args: &Args, scheme: SchemeName) -> Self {
-        Choice {
-            scheme,
-            kernel: args.kernel.unwrap_or(scheme.kernel()),
-            h_ratio: args.h_ratio.or(scheme.h_ratio()).unwrap_or(2.0),
-            courant: args.courant.or(scheme.courant()).unwrap_or(1.0),
-        }
-    }
-
-    /// `scheme=` of the summary line: the scheme's name, or `custom` when a part is
-    /// overridden.
-    fn name(&self) -> &'static str {
-        self.scheme
-            .name_with(self.kernel, self.h_ratio, self.courant)
-    }
+/// The scheme and its overrides (the example's standard SPH: h/dx 2, C 1).
+fn choice(args: &Args, scheme: SchemeName) -> Choice {
+    Choice::resolve(
+        scheme,
+        args.kernel,
+        (args.h_ratio, args.courant),
+        (2.0, 1.0),
+    )
 }
 
 fn run(args: &Args, choice: Choice, dx: f64) -> Result<Outcome> {
@@ -162,7 +145,7 @@ fn run(args: &Args, choice: Choice, dx: f64) -> Result<Outcome> {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let choice = Choice::of(&args, args.scheme);
+    let choice = choice(&args, args.scheme);
     let checks = [
         ("--dx", args.dx > 0.0 && args.dx <= 0.25),
         ("--angle-deg", (0.0..=90.0).contains(&args.angle_deg)),
@@ -274,7 +257,7 @@ fn pareto(args: &Args) -> std::result::Result<String, Box<dyn std::error::Error>
     let mut cheapest = Vec::new();
     let mut slowest_standard = 0.0;
     for (s, scheme) in schemes.into_iter().enumerate() {
-        let choice = Choice::of(args, scheme);
+        let choice = choice(args, scheme);
         let mut points = Vec::new();
         let mut best: Option<f64> = None;
         let list: &[f64] = match scheme {

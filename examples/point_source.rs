@@ -27,7 +27,7 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{KernelName, KernelVisitor, SchemeName};
+use common::schemes::{Choice, KernelName, KernelVisitor, SchemeName};
 use sph_acoustics::scene::{PointSource, PointSourceOutcome};
 use sph_acoustics::*;
 use std::path::PathBuf;
@@ -76,41 +76,23 @@ struct Args {
     out: Option<PathBuf>,
 }
 
-/// The parts of the run: the scheme and its overrides.
-#[derive(Debug, Clone, Copy)]
-struct Choice {
-    scheme: SchemeName,
-    kernel: KernelName,
-    h_ratio: f64,
-    courant: f64,
+/// The scheme and its overrides (the example's standard SPH: h/dx 1.3, C 1).
+fn choice(args: &Args) -> Choice {
+    Choice::resolve(
+        args.scheme,
+        args.kernel,
+        (args.h_ratio, args.courant),
+        (1.3, 1.0),
+    )
 }
 
-impl Choice {
-    fn of(args: &Args) -> Self {
-        let scheme = args.scheme;
-        Choice {
-            scheme,
-            kernel: args.kernel.unwrap_or(scheme.kernel()),
-            h_ratio: args.h_ratio.or(scheme.h_ratio()).unwrap_or(1.3),
-            courant: args.courant.or(scheme.courant()).unwrap_or(1.0),
-        }
-    }
-
-    /// `scheme=` of the summary line: the scheme's name, or `custom` when a part is
-    /// overridden.
-    fn name(&self) -> &'static str {
-        self.scheme
-            .name_with(self.kernel, self.h_ratio, self.courant)
-    }
-
-    /// The default spacing (m) in `dim` dimensions.
-    fn dx(&self, dim: i64) -> f64 {
-        match (self.scheme, dim) {
-            (SchemeName::FourthOrder, 2) => 1.0 / 24.0,
-            (SchemeName::FourthOrder, _) => 1.0 / 12.0,
-            (SchemeName::Standard, 2) => 1.0 / 40.0,
-            (SchemeName::Standard, _) => 1.0 / 16.0,
-        }
+/// The default spacing (m) of `scheme` in `dim` dimensions.
+fn default_dx(scheme: SchemeName, dim: i64) -> f64 {
+    match (scheme, dim) {
+        (SchemeName::FourthOrder, 2) => 1.0 / 24.0,
+        (SchemeName::FourthOrder, _) => 1.0 / 12.0,
+        (SchemeName::Standard, 2) => 1.0 / 40.0,
+        (SchemeName::Standard, _) => 1.0 / 16.0,
     }
 }
 
@@ -277,8 +259,8 @@ fn write_outputs(
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let choice = Choice::of(&args);
-    let dx = args.dx.unwrap_or(choice.dx(args.dim));
+    let choice = choice(&args);
+    let dx = args.dx.unwrap_or(default_dx(choice.scheme, args.dim));
     let checks = [
         ("--dim (2 or 3)", args.dim == 2 || args.dim == 3),
         ("--dx (in (0, 0.25] m)", dx > 0.0 && dx <= 0.25),

@@ -23,7 +23,7 @@ mod common;
 
 use clap::Parser;
 use common::plot::{Legend, Mark, Plot, Series};
-use common::schemes::{KernelName, KernelVisitor, SchemeName};
+use common::schemes::{Choice, KernelName, KernelVisitor, SchemeName};
 use sph_acoustics::scene::{WallReflection2d, WallReflectionOutcome};
 use sph_acoustics::Kernel;
 use std::path::{Path, PathBuf};
@@ -187,12 +187,18 @@ fn write_outputs(
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let kernel = args.kernel.unwrap_or(args.scheme.kernel());
+    // The scheme and its overrides (the example's standard SPH: h/dx 2, C 1).
+    let choice = Choice::resolve(
+        args.scheme,
+        args.kernel,
+        (args.h_ratio, args.courant),
+        (2.0, 1.0),
+    );
     let case = WallReflection2d {
         dx: args.dx,
         angle_deg: args.angle_deg,
-        h_ratio: args.h_ratio.or(args.scheme.h_ratio()).unwrap_or(2.0),
-        courant: args.courant.or(args.scheme.courant()).unwrap_or(1.0),
+        h_ratio: choice.h_ratio,
+        courant: choice.courant,
         operators: args.scheme.operators(),
         sigma: args.sigma,
         lattice_angle_deg: args.lattice_angle_deg,
@@ -210,7 +216,7 @@ fn main() -> ExitCode {
             self.0.run_with::<f64, _>(kernel)
         }
     }
-    let outcome = kernel.with(case.h_ratio, Run(case)).and_then(|r| r);
+    let outcome = choice.kernel.with(case.h_ratio, Run(case)).and_then(|r| r);
     let o = match outcome {
         Ok(o) => o,
         Err(e) => {
@@ -238,8 +244,8 @@ fn main() -> ExitCode {
         o.travel_decay,
         case.lattice_angle_deg,
         case.dx,
-        args.scheme.name_with(kernel, case.h_ratio, case.courant),
-        kernel.name(),
+        choice.name(),
+        choice.kernel.name(),
         case.h_ratio,
         case.courant,
         o.particles,

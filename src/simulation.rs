@@ -1001,6 +1001,10 @@ where
         self.growth.absorb(&self.system.particles);
         self.integrator.reset();
         self.system.rebuild_neighbors();
+        self.build_warnings = crate::stability::resolution::coordinate_warnings(
+            self.system.particles.x(),
+            self.system.h,
+        );
         result
     }
 }

@@ -547,3 +547,28 @@ fn coarse_coordinates_are_flagged() {
     assert!(build::<f32>(0.0).is_empty());
     assert!(build::<f64>(1e4).is_empty());
 }
+
+/// Moving the particles far from the origin through `with_particles_mut` brings the
+/// warning too.
+#[test]
+fn coarse_coordinates_after_an_edit() {
+    let (side, dx) = (10, 0.01_f32);
+    let x: Vec<[f32; 2]> = (0..side * side)
+        .map(|k| [(k % side) as f32 * dx, (k / side) as f32 * dx])
+        .collect();
+    let particles = Particles::at_rest(x, 1.2 * dx * dx, vec![Role::Fluid; side * side]).unwrap();
+    let equations = LinearAcoustics::new(1.2_f32, 343.0)
+        .unwrap()
+        .with_linearisation(Linearisation::Strict);
+    let h = 1.3 * dx;
+    let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, 0.2 * h / 343.0)
+        .build()
+        .unwrap();
+    assert!(sim.warnings().is_empty());
+    sim.with_particles_mut(|p| {
+        for x in p.fields_mut().x.iter_mut() {
+            x[0] += 1e4;
+        }
+    });
+    assert_eq!(sim.warnings().len(), 1, "{:?}", sim.warnings());
+}

@@ -113,6 +113,44 @@ impl SchemeName {
     }
 }
 
+/// A scheme with its parts resolved against the command line's overrides.
+#[derive(Debug, Clone, Copy)]
+pub struct Choice {
+    /// The scheme named.
+    pub scheme: SchemeName,
+    /// The kernel used.
+    pub kernel: KernelName,
+    /// h/dx used.
+    pub h_ratio: f64,
+    /// The Courant number c0 dt / h used.
+    pub courant: f64,
+}
+
+impl Choice {
+    /// `scheme`, with each part the override where given, else the scheme's, else the
+    /// example's own (`h_ratio`, `courant`: what standard SPH runs at there).
+    pub fn resolve(
+        scheme: SchemeName,
+        kernel: Option<KernelName>,
+        overrides: (Option<f64>, Option<f64>),
+        example: (f64, f64),
+    ) -> Self {
+        Choice {
+            scheme,
+            kernel: kernel.unwrap_or(scheme.kernel()),
+            h_ratio: overrides.0.or(scheme.h_ratio()).unwrap_or(example.0),
+            courant: overrides.1.or(scheme.courant()).unwrap_or(example.1),
+        }
+    }
+
+    /// `scheme=` of the summary line: the scheme's name, or `custom` when a part is
+    /// overridden.
+    pub fn name(&self) -> &'static str {
+        self.scheme
+            .name_with(self.kernel, self.h_ratio, self.courant)
+    }
+}
+
 /// h/dx of the fourth-order scheme: the support (2.6 dx) and neighbours of standard SPH
 /// at the same h/dx.
 pub const FOURTH_ORDER_H_RATIO: f64 = 1.3;
