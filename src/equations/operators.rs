@@ -16,13 +16,3 @@ pub enum Operators {
     /// linear fields on any arrangement, at the cost per pair of standard SPH.
     AdjointCorrected,
 }
-
-impl Operators {
-    /// A short name for summary lines: `standard` or `adjoint-corrected`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Operators::Standard => "standard",
-            Operators::AdjointCorrected => "adjoint-corrected",
-        }
-    }
-}

@@ -111,9 +111,7 @@ fn lattice_weights<const D: usize, K: Kernel<f64, D>>(
 ) {
     let h = h_over_dx;
     let support = base.support_radius(h);
-    let reach = support.ceil() as i64;
-    let mut index = [-reach; D];
-    loop {
+    for index in crate::lattice::cube_indices::<D>(support.ceil() as i64) {
         let n = index.map(|i| i as f64);
         let r = n.iter().map(|v| v * v).sum::<f64>().sqrt();
         if r > 0.0 && r < support {
@@ -123,18 +121,6 @@ fn lattice_weights<const D: usize, K: Kernel<f64, D>>(
             let d2 = 2.0 * q / h * w + q * q * dw;
             let d4 = 4.0 * q.powi(3) / h * w + q.powi(4) * dw;
             visit(n, [-dw / r, -d2 / r, -d4 / r]);
-        }
-        let mut k = 0;
-        while k < D {
-            index[k] += 1;
-            if index[k] <= reach {
-                break;
-            }
-            index[k] = -reach;
-            k += 1;
-        }
-        if k == D {
-            break;
         }
     }
 }

@@ -20,3 +20,19 @@ pub fn check_count(count: f64, limit: usize) -> crate::Result<()> {
     }
     Ok(())
 }
+
+/// Every integer vector of `[-m, m]^D`, the first component running fastest: the lattice
+/// points of a cube, for stencils and lattice-filled scenes.
+pub(crate) fn cube_indices<const D: usize>(m: i64) -> impl Iterator<Item = [i64; D]> {
+    let side = (2 * m.max(0) + 1) as u64;
+    let total = side.checked_pow(D as u32).unwrap_or(u64::MAX);
+    (0..total).map(move |index| {
+        let mut n = [0i64; D];
+        let mut rest = index;
+        for c in n.iter_mut() {
+            *c = (rest % side) as i64 - m;
+            rest /= side;
+        }
+        n
+    })
+}

@@ -327,29 +327,13 @@ impl PointSource {
         let mut x = Vec::new();
         let mut role = Vec::new();
         let mut key = Vec::new(); // |i|^2, exact on the lattice: radius lookups
-        let mut index = [-n; D];
-        loop {
+        for index in crate::lattice::cube_indices::<D>(n) {
             let i2: i64 = index.iter().map(|i| i * i).sum();
             let r = (i2 as f64).sqrt() * dx;
             if r > inner && r <= domain_radius {
                 x.push(index.map(|i| T::of(i as f64 * dx)));
                 role.push(if r < a { Role::Driven } else { Role::Fluid });
                 key.push(i2);
-            }
-            let mut k = 0;
-            loop {
-                if k == D {
-                    break;
-                }
-                index[k] += 1;
-                if index[k] <= n {
-                    break;
-                }
-                index[k] = -n;
-                k += 1;
-            }
-            if k == D {
-                break;
             }
         }
         let particles = Particles::at_rest(x, T::of(self.rho0 * dx.powi(D as i32)), role)?;

@@ -38,15 +38,7 @@ fn half_stencil<T: Real, const D: usize, K: Kernel<T, D>>(
     let m = (support / dx).ceil() as i64 + 1;
     let mut offsets = Vec::new();
     let mut neighbours = 0;
-    let side = (2 * m + 1) as usize;
-    let total = side.pow(D as u32);
-    for index in 0..total {
-        let mut n = [0i64; D];
-        let mut rest = index;
-        for c in n.iter_mut() {
-            *c = (rest % side) as i64 - m;
-            rest /= side;
-        }
+    for n in crate::lattice::cube_indices::<D>(m) {
         let r: [f64; D] = core::array::from_fn(|a| n[a] as f64 * dx);
         let rij = r.iter().map(|v| v * v).sum::<f64>().sqrt();
         if rij == 0.0 || rij >= support {
