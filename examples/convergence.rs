@@ -85,9 +85,17 @@ fn main() -> ExitCode {
         ("--periods", args.periods),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            eprintln!("error: {name} must be finite and > 0, got {v}");
+            eprintln!("error: {name} must be finite and > 0, got {v:e}");
             return ExitCode::from(2);
         }
+    }
+    // The error of a shorter run is round-off, whose slope is no order.
+    if args.periods < 0.5 {
+        eprintln!(
+            "error: --periods must be at least 0.5 for a measurable error, got {:e}",
+            args.periods
+        );
+        return ExitCode::from(2);
     }
     let scheme = Scheme {
         kernel: args.kernel,
@@ -102,6 +110,7 @@ fn main() -> ExitCode {
         .collect();
     let start = Instant::now();
     let mut rows = Vec::new();
+    let mut first_failure = None;
     println!(
         "{:>6} {:>12} {:>14} {:>14} {:>8}",
         "ppw", "dx", "rms/pA", "c_sim/c0", "steps"
@@ -125,12 +134,18 @@ fn main() -> ExitCode {
                 );
                 rows.push(vec![n, 1.0 / n, o.rms, o.phase_speed_ratio, o.wall_s]);
             }
-            Err(e) => println!("{n:>6} failed (left out of the fit): {e}"),
+            Err(e) => {
+                println!("{n:>6} failed (left out of the fit): {e}");
+                first_failure.get_or_insert(e.to_string());
+            }
         }
     }
     let wall_s = start.elapsed().as_secs_f64();
     if rows.len() < 2 {
-        eprintln!("error: fewer than two resolutions completed");
+        eprintln!(
+            "error: fewer than two resolutions completed; the first failure: {}",
+            first_failure.unwrap_or_default()
+        );
         return ExitCode::from(1);
     }
     let points: Vec<(f64, f64)> = rows.iter().map(|r| (r[1], r[2])).collect();

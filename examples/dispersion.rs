@@ -199,12 +199,15 @@ fn main() -> ExitCode {
         eprintln!("error: --dim must be 1, 2 or 3 (got {})", args.dim);
         return ExitCode::from(2);
     }
-    if !(args.angle_deg.is_finite() && args.elevation_deg.abs() <= 90.0) {
-        eprintln!("error: --angle-deg must be finite and --elevation-deg within [-90, 90]");
+    if !(args.angle_deg.abs() <= 360.0 && args.elevation_deg.abs() <= 90.0) {
+        eprintln!(
+            "error: --angle-deg must be within [-360, 360] and --elevation-deg within [-90, 90]"
+        );
         return ExitCode::from(2);
     }
-    if !(args.periods.is_finite() && args.periods > 0.0 && args.periods <= 100.0) {
-        eprintln!("error: --periods must be in (0, 100]");
+    // A phase measured over less than a quarter period is round-off, not a speed.
+    if !(args.periods.is_finite() && args.periods >= 0.25 && args.periods <= 100.0) {
+        eprintln!("error: --periods must be in [0.25, 100]");
         return ExitCode::from(2);
     }
     if let Some(ppw) = args.ppw {

@@ -306,6 +306,9 @@ fn main() -> ExitCode {
                     "dx={dx:.5} particles={} steps={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} amp_err={:.3e} edge_p={:.2e} wall_s={wall_s:.3}",
                     o.stats.particles, o.stats.steps, o.rel_err, o.decay_measured, o.decay_exact, o.amp_err, o.edge_p
                 );
+                for warning in &o.warnings {
+                    eprintln!("warning: {warning}");
+                }
                 outcomes.push((o, wall_s, dx));
             }
             Err(e) => {

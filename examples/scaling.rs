@@ -794,18 +794,18 @@ fn write_outputs(
 
 /// Largest over smallest time per particle per step for the cell list between 1e4 and
 /// 1e6 particles in dimension `dim` (NaN when fewer than two sizes ran).
-fn spread(rows: &[Row], dim: usize) -> f64 {
+fn spread(rows: &[Row], dim: usize) -> Option<f64> {
     let t: Vec<f64> = rows
         .iter()
         .filter(|r| r.dim == dim && r.search == "cell" && r.n >= 9_000)
         .map(|r| r.ns_per_particle_step)
         .collect();
     if t.len() < 2 {
-        return f64::NAN;
+        return None;
     }
     let max = t.iter().cloned().fold(f64::MIN, f64::max);
     let min = t.iter().cloned().fold(f64::MAX, f64::min);
-    max / min
+    Some(max / min)
 }
 
 /// Best wall time (s) over `repeats` builds and runs of `pipe`, with its eps_wave.
@@ -883,8 +883,38 @@ fn table1(repeats: usize) {
     }
 }
 
+/// Refuses flags outside what a measurement can use, before anything runs.
+fn check_args(args: &Args) -> Result<(), String> {
+    if !(args.seconds.is_finite() && args.seconds > 0.0 && args.seconds <= 600.0) {
+        return Err(format!(
+            "--seconds must be in (0, 600] s, not {:e}",
+            args.seconds
+        ));
+    }
+    if !(1..=100).contains(&args.runs) {
+        return Err(format!("--runs must be 1 to 100, not {}", args.runs));
+    }
+    if !(1..=1000).contains(&args.repeats) {
+        return Err(format!("--repeats must be 1 to 1000, not {}", args.repeats));
+    }
+    if let Some(dim) = args.dims.iter().find(|d| !(1..=3).contains(*d)) {
+        return Err(format!("--dims: dimension {dim} is not 1, 2 or 3"));
+    }
+    if args.min_n > args.max_n {
+        return Err(format!(
+            "--min-n {} is above --max-n {}: no size to run",
+            args.min_n, args.max_n
+        ));
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
+    if let Err(e) = check_args(&args) {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
     if args.huge_pages {
         HugePages::enable();
     }
@@ -953,7 +983,9 @@ fn main() -> ExitCode {
         .rev()
         .find(|r| r.search == "cell")
         .or(rows.last());
-    let last_case = |value: fn(&Row) -> String| last.map_or_else(|| "NaN".to_string(), value);
+    let last_case = |value: fn(&Row) -> String| last.map_or_else(|| "none".to_string(), value);
+    let spread_text =
+        |dim| spread(&rows, dim).map_or_else(|| "none".to_string(), |s| format!("{s:.3}"));
     println!(
         "{}",
         common::summary_line(&[
@@ -969,8 +1001,8 @@ fn main() -> ExitCode {
             ("runs", args.runs.to_string()),
             ("cases", rows.len().to_string()),
             ("best_1d_interactions_per_s", common::sci(best_1d)),
-            ("spread_2d", format!("{:.3}", spread(&rows, 2))),
-            ("spread_3d", format!("{:.3}", spread(&rows, 3))),
+            ("spread_2d", spread_text(2)),
+            ("spread_3d", spread_text(3)),
             ("wall_s", format!("{:.2}", start.elapsed().as_secs_f64())),
         ])
     );

@@ -185,6 +185,9 @@ fn write_outputs(
     Ok(())
 }
 
+/// Scattered fraction of the reflected wave above which the example warns.
+const SCATTERED_WARNING: f64 = 0.05;
+
 fn main() -> ExitCode {
     let args = Args::parse();
     // The scheme and its overrides (the example's standard SPH: h/dx 2, C 1).
@@ -225,6 +228,16 @@ fn main() -> ExitCode {
         }
     };
     let wall_s = start.elapsed().as_secs_f64();
+    for warning in &o.warnings {
+        eprintln!("warning: {warning}");
+    }
+    if o.scattered > SCATTERED_WARNING {
+        eprintln!(
+            "warning: {:.0}% of the reflected wave is scattered off the mirror direction \
+             (a lattice not aligned with the wall?): the measured angle and r are unreliable",
+            100.0 * o.scattered
+        );
+    }
     if let Err(e) = write_outputs(&args.out, &case, &o) {
         eprintln!("error: {e}");
         return ExitCode::from(1);
@@ -234,7 +247,7 @@ fn main() -> ExitCode {
         o.angle_measured_deg,
         o.angle_incident_deg,
         o.angle_lattice_deg,
-        o.angle_exact_deg,
+        common::number(o.angle_exact_deg),
         o.r_measured,
         o.r_exact,
         o.scattered,
@@ -242,8 +255,8 @@ fn main() -> ExitCode {
         o.group_speed_ratio,
         o.group_speed_lattice,
         o.travel_decay,
-        case.lattice_angle_deg,
-        case.dx,
+        common::number(case.lattice_angle_deg),
+        common::number(case.dx),
         choice.name(),
         choice.kernel.name(),
         case.h_ratio,

@@ -57,7 +57,7 @@ pub enum Error {
     },
 
     /// The requested time step is above the stability limit of the scheme.
-    #[error("time step {} s exceeds the stability limit {} s of the scheme", Number(*dt), Number(*limit))]
+    #[error("time step {} s exceeds the stability limit {} s of the scheme (a smaller dt, or Courant number c0 dt / h, is stable)", Number(*dt), Number(*limit))]
     TimeStepAboveLimit {
         /// The requested time step in seconds.
         dt: f64,
@@ -114,7 +114,7 @@ pub enum Error {
     },
 
     /// A scene would hold more lattice points than its limit; refused before allocating.
-    #[error("too many particles: the lattice holds {} points, the limit is {limit}", Number(*count))]
+    #[error("too many particles: the lattice holds {} points, the limit is {limit} (a coarser dx or a smaller domain holds fewer)", Number(*count))]
     TooManyParticles {
         /// Lattice points asked for (a lower bound when the count overflowed).
         count: f64,
@@ -139,12 +139,32 @@ pub enum Error {
     },
 
     /// A run would take more steps than its limit; refused before the first step.
-    #[error("the run needs {steps:e} steps, more than the limit of {limit} (SimulationBuilder::max_steps)")]
+    #[error("the run needs {} steps (its duration t_end over dt), more than the limit of {limit} (SimulationBuilder::max_steps): a shorter run, or a larger dt or Courant number, needs fewer", Number(*steps))]
     TooManySteps {
         /// Steps the run would need.
         steps: f64,
         /// The limit in force.
         limit: u64,
+    },
+
+    /// The neighbour list would be larger than its limit (estimated from a sample of
+    /// particles before it is built): `h` too large for the spacing.
+    #[error("the kernel support would hold about {} neighbour-list entries, more than the limit of {} (stability::MAX_NEIGHBOR_ENTRIES): h (h/dx) too large for the spacing, or too many particles", Number(*entries), Number(*limit))]
+    TooManyNeighbors {
+        /// Estimated entries (each pair counted twice, self included).
+        entries: f64,
+        /// The limit in force.
+        limit: f64,
+    },
+
+    /// A run would do more work (neighbour-list entries times steps) than its limit;
+    /// refused before the first step.
+    #[error("the run needs {} neighbour-pair steps (neighbour-list entries times steps), more than the limit of {} (SimulationBuilder::max_pair_steps, Simulation::set_max_pair_steps)", Number(*pair_steps), Number(*limit))]
+    TooMuchWork {
+        /// Neighbour-list entries times the steps the run would need.
+        pair_steps: f64,
+        /// The limit in force.
+        limit: f64,
     },
 
     /// The equations move particles with their velocity

@@ -113,7 +113,8 @@ pub use scalar::Real;
 pub use scene::{Pipe1d, PipeSimulation};
 pub use scene::{PlaneWave2d, WallReflection2d};
 pub use simulation::{
-    LatticeSimulation, RunStats, Simulation, SimulationBuilder, StepView, DEFAULT_MAX_STEPS,
+    LatticeSimulation, RunStats, Simulation, SimulationBuilder, StepView, DEFAULT_MAX_PAIR_STEPS,
+    DEFAULT_MAX_STEPS,
 };
 pub use source::{
     CylindricalWave, GaussianPulse, NoSource, PlaneWave, RampedTone, Source, SphericalWave,

@@ -84,6 +84,12 @@ fn drift_serial<T, const D: usize>(
 /// ([`SimulationBuilder::max_steps`]): ten million, hours of a small scene's steps.
 pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 
+/// The most work one run may do unless the builder says otherwise
+/// ([`SimulationBuilder::max_pair_steps`]): 10^10 neighbour-list entries times steps,
+/// about 10 s of a 1D scene's and 50 s of a 3D scene's work on one core of a 2-core
+/// laptop-class machine (1-5 ns an entry and step).
+pub const DEFAULT_MAX_PAIR_STEPS: f64 = 1e10;
+
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunStats {
@@ -423,6 +429,7 @@ pub struct Simulation<
     steps: u64,
     check_interval: u64,
     max_steps: u64,
+    max_pair_steps: f64,
     limit: Option<StabilityLimit>,
     growth: GrowthGuard,
     /// What the build found unreliable in the scene itself (the scalar's resolution of
@@ -484,6 +491,7 @@ struct BuilderSettings<T> {
     skin: Option<T>,
     check_interval: u64,
     max_steps: u64,
+    max_pair_steps: f64,
     safety: Safety,
     trim: Trim<T>,
     spatial_order: bool,
@@ -510,6 +518,7 @@ impl<T: Real, const D: usize, E, S>
                 skin: None,
                 check_interval: 16,
                 max_steps: DEFAULT_MAX_STEPS,
+                max_pair_steps: DEFAULT_MAX_PAIR_STEPS,
                 safety: Safety::default(),
                 trim: Trim::none(),
                 spatial_order: false,
@@ -650,6 +659,17 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         self
     }
 
+    /// The most work one call of [`Simulation::run`] or [`Simulation::run_with`] may do,
+    /// counted as neighbour-list entries (each pair twice) times steps (default
+    /// [`DEFAULT_MAX_PAIR_STEPS`]): a run that would do more is refused before its first
+    /// step with [`Error::TooMuchWork`], so that many particles and many steps together
+    /// cannot run for hours either. Each entry and step costs 1-5 ns on one core
+    /// (1D to 3D). Positive; `f64::INFINITY` lifts the limit.
+    pub fn max_pair_steps(mut self, pair_steps: f64) -> Self {
+        self.settings.max_pair_steps = pair_steps;
+        self
+    }
+
     /// How the time step is checked against the stability limit (default
     /// [`StabilityCheck::Default`]: a growth factor 2 over 1000 steps of the fastest
     /// mode); [`StabilityCheck::Off`] skips the check.
@@ -716,6 +736,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 });
             }
         }
+        if self.settings.max_pair_steps.is_nan() || self.settings.max_pair_steps <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "max_pair_steps",
+                value: self.settings.max_pair_steps,
+                reason: "must be positive (f64::INFINITY lifts the limit)",
+            });
+        }
         if self.settings.max_steps == 0 {
             return Err(Error::InvalidParameter {
                 name: "max_steps",
@@ -757,6 +784,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             particles = particles.select(&order)?;
             original_indices = crate::neighbor::permuted(&original_indices, &order);
         }
+        crate::stability::guard::check_support(
+            &particles,
+            &self.domain,
+            self.settings.h,
+            self.kernel.support_radius(self.settings.h) + skin,
+        )?;
         let mut system = SphSystem {
             particles,
             kernel: self.kernel,
@@ -816,6 +849,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             steps: 0,
             check_interval: self.settings.check_interval,
             max_steps: self.settings.max_steps,
+            max_pair_steps: self.settings.max_pair_steps,
             limit,
             growth,
             build_warnings,
@@ -887,6 +921,13 @@ where
             return Err(Error::TooManySteps {
                 steps: needed,
                 limit: self.max_steps,
+            });
+        }
+        let pair_steps = needed * self.system.neighbors.entry_count().max(1) as f64;
+        if pair_steps > self.max_pair_steps {
+            return Err(Error::TooMuchWork {
+                pair_steps,
+                limit: self.max_pair_steps,
             });
         }
         let n = needed as u64;
@@ -1033,6 +1074,21 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
             kernel: &self.system.kernel,
             pressure: &pressure,
         })
+    }
+
+    /// Sets the most work one later run may do, in neighbour-list entries times steps
+    /// (as [`SimulationBuilder::max_pair_steps`], for scenes that build the simulation
+    /// for you). A NaN or non-positive limit is refused.
+    pub fn set_max_pair_steps(&mut self, pair_steps: f64) -> Result<()> {
+        if pair_steps.is_nan() || pair_steps <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "max_pair_steps",
+                value: pair_steps,
+                reason: "must be positive (f64::INFINITY lifts the limit)",
+            });
+        }
+        self.max_pair_steps = pair_steps;
+        Ok(())
     }
 
     /// Simulated time (s).

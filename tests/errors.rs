@@ -396,6 +396,110 @@ fn runs_beyond_the_step_limit_are_refused() {
     );
 }
 
+/// Many particles and many steps together are bounded too: a run whose list entries
+/// times steps exceed the work limit is refused before its first step, and the limit
+/// can be raised (on the builder or on a built simulation) or lifted.
+#[test]
+fn runs_beyond_the_work_limit_are_refused() {
+    let pipe = Pipe1d {
+        dx: 0.5,
+        ..Pipe1d::table1()
+    };
+    let builder = || {
+        SimulationBuilder::new(
+            pipe.particles::<f64>().unwrap(),
+            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
+            NoSource,
+            pipe.h(),
+            pipe.dt(),
+        )
+    };
+    let mut sim = builder().build().unwrap();
+    let entries = sim.neighbors().entry_count() as f64;
+    let dt = sim.dt();
+    // 100 steps need 100 entries' worth of work: one entry fewer is refused.
+    sim.set_max_pair_steps(100.0 * entries - 1.0).unwrap();
+    let err = sim.run(100.0 * dt).expect_err("must fail");
+    assert!(
+        matches!(err, Error::TooMuchWork { pair_steps, .. } if pair_steps == 100.0 * entries),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("max_pair_steps"), "{err}");
+    assert_eq!(sim.steps(), 0, "nothing ran");
+    sim.set_max_pair_steps(100.0 * entries).unwrap();
+    assert_eq!(sim.run(100.0 * dt).unwrap().steps, 100);
+    sim.set_max_pair_steps(f64::INFINITY).unwrap();
+    assert_eq!(sim.run(sim.t() + dt).unwrap().steps, 1);
+    for bad in [0.0, -1.0, f64::NAN] {
+        assert_eq!(
+            invalid_name(&sim.set_max_pair_steps(bad).expect_err("must fail")),
+            "max_pair_steps"
+        );
+        assert_eq!(
+            invalid_name(
+                &builder()
+                    .max_pair_steps(bad)
+                    .build()
+                    .expect_err("must fail")
+            ),
+            "max_pair_steps"
+        );
+    }
+    // The default bounds a 1D run to about 10 s: ten million steps of this pipe are more.
+    let mut sim = builder().build().unwrap();
+    assert!(matches!(
+        sim.run(DEFAULT_MAX_STEPS as f64 * dt),
+        Err(Error::TooMuchWork { limit, .. }) if limit == DEFAULT_MAX_PAIR_STEPS
+    ));
+}
+
+/// An absurd smoothing length is refused as one, naming `h`, before the neighbour list
+/// is built: a support far wider than the particle set, and a list too large for
+/// memory (estimated from a sample), instead of a misleading overlap or an abort.
+#[test]
+fn absurd_smoothing_lengths_are_refused_before_the_list() {
+    let pipe = Pipe1d {
+        dx: 0.5,
+        ..Pipe1d::table1()
+    };
+    let build = |h: f64| {
+        SimulationBuilder::new(
+            pipe.particles::<f64>().unwrap(),
+            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
+            NoSource,
+            h,
+            1e-3,
+        )
+        .stability_check(StabilityCheck::Off)
+        .build()
+    };
+    let err = build(1e12 * pipe.dx).expect_err("must fail");
+    assert_eq!(invalid_name(&err), "h", "{err}");
+    // 2D: 40 000 particles whose supports each hold all of them: 1.6e9 entries.
+    let n = 200;
+    let dx = 0.01;
+    let x: Vec<[f64; 2]> = (0..n * n)
+        .map(|i| [(i % n) as f64 * dx, (i / n) as f64 * dx])
+        .collect();
+    let role = vec![Role::Fluid; x.len()];
+    let particles = Particles::at_rest(x, dx * dx, role).unwrap();
+    let err = SimulationBuilder::new(
+        particles,
+        LinearAcoustics::new(1.0, 340.0).unwrap(),
+        NoSource,
+        2.0,
+        1e-5,
+    )
+    .search(CellList::new())
+    .stability_check(StabilityCheck::Off)
+    .build()
+    .expect_err("must fail");
+    assert!(
+        matches!(err, Error::TooManyNeighbors { entries, .. } if entries > 1.5e9),
+        "{err:?}"
+    );
+}
+
 /// A zero amplitude has no relative error norms: the pipe refuses it, naming it. An
 /// under-resolved pipe builds, and its warning says why the answer is unreliable.
 #[test]
@@ -500,7 +604,7 @@ fn one_dimensional_scenes_count_and_messages_stay_short() {
     };
     assert_eq!(
         small.to_string(),
-        "time step 3.2e-9 s exceeds the stability limit 0.00125 s of the scheme"
+        "time step 3.2e-9 s exceeds the stability limit 0.00125 s of the scheme (a smaller dt, or Courant number c0 dt / h, is stable)"
     );
 }
 

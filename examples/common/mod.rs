@@ -47,3 +47,13 @@ pub fn summary_line(pairs: &[(&str, String)]) -> String {
 pub fn sci(v: f64) -> String {
     format!("{v:.4e}")
 }
+
+/// A value as `{}` prints it between 1e-4 and 1e6 (and 0), in scientific notation
+/// outside, so that 1e-308 is not printed as 300 digits.
+pub fn number(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}

@@ -60,6 +60,11 @@ where
     let support = kernel.support_radius(h);
     let margin = 1.05 * c0 * t_end + 3.0 * support;
     let n_margin = (margin / dx).ceil() as i64;
+    // Counted in f64 before anything is allocated.
+    sph_acoustics::lattice::check_count(
+        (2.0 * margin + case.window * wavelength) / dx + 2.0,
+        sph_acoustics::lattice::DEFAULT_MAX_PARTICLES,
+    )?;
     let n_window = (case.window * case.ppw).round() as i64;
     let x: Vec<[f64; 1]> = (-n_margin..n_window + n_margin)
         .map(|i| [i as f64 * dx])

@@ -141,7 +141,7 @@ pub fn case_line<const D: usize>(
     let (azimuth, elevation) = angles(&outcome.k);
     let ppw = actual_ppw(ppw, &outcome.k);
     format!(
-        "dim={D} angle_deg={azimuth:.4} elevation_deg={elevation:.4} ppw={ppw:.4} scheme={} kernel={} h_ratio={} correction={} courant={:.4} particles={} steps={} predicted_ratio={:.6} phase_speed_ratio={:.6} amplitude_ratio={:.6} wall_s={:.3}",
+        "dim={D} angle_deg={azimuth:.4} elevation_deg={elevation:.4} ppw={ppw:.4} scheme={} kernel={} h_ratio={} correction={} courant={:.4} particles={} steps={} predicted_ratio={} phase_speed_ratio={:.6} amplitude_ratio={:.6} wall_s={:.3}",
         options.scheme_name,
         options.kernel.name(),
         options.h_ratio,
@@ -149,7 +149,13 @@ pub fn case_line<const D: usize>(
         options.courant,
         outcome.particles,
         outcome.steps,
-        outcome.predicted_ratio,
+        // No prediction (an integrator without an amplification factor, or above its
+        // limit) prints `none`, not NaN.
+        if outcome.predicted_ratio.is_finite() {
+            format!("{:.6}", outcome.predicted_ratio)
+        } else {
+            "none".to_string()
+        },
         outcome.phase_speed_ratio,
         outcome.amplitude_ratio,
         outcome.wall_s,

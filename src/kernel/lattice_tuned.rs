@@ -59,13 +59,13 @@ where
     /// `base` tuned for the lattice of spacing `h / h_over_dx`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] (`h_over_dx`) if it is not finite and in `[1, 4]`, or
+    /// [`Error::InvalidParameter`] (`h_ratio`, the ratio h/dx) if it is not finite and in `[1, 4]`, or
     /// if the tuned gradient has a non-positive second moment on the lattice (no
     /// consistent operator: the support holds too few lattice neighbours).
     pub fn new(base: K, h_over_dx: f64) -> Result<Self> {
         if !(h_over_dx.is_finite() && (1.0..=4.0).contains(&h_over_dx)) {
             return Err(Error::InvalidParameter {
-                name: "h_over_dx",
+                name: "h_ratio",
                 value: h_over_dx,
                 reason: "must be finite and within [1, 4]",
             });
@@ -150,7 +150,7 @@ fn tune<const D: usize, K: Kernel<f64, D>>(base: &K, h_over_dx: f64) -> Result<[
     let second = axis2[0] + c2 * axis2[1] + c4 * axis2[2];
     if !(c2.is_finite() && c4.is_finite() && second > 0.0) {
         return Err(Error::InvalidParameter {
-            name: "h_over_dx",
+            name: "h_ratio",
             value: h_over_dx,
             reason: "the tuned gradient has no positive second moment on this lattice",
         });

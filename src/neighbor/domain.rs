@@ -109,7 +109,7 @@ impl<T: Real, const D: usize> PeriodicBox<T, D> {
                 return Err(Error::InvalidParameter {
                     name: "radius",
                     value: radius.as_f64(),
-                    reason: "search radius must be below half the periodic box length",
+                    reason: "the search radius (kernel support plus skin) must be below half the periodic box length: h (h/dx) too large for the box",
                 });
             }
         }

@@ -179,6 +179,18 @@ impl Interference1d {
         }
         let h = self.h_ratio * self.dx;
         let support = Kernel::<f64, 1>::support_radius(&CubicSpline, h);
+        if support > 0.25 * self.length {
+            return Err(Error::InvalidParameter {
+                name: "h_ratio",
+                value: self.h_ratio,
+                reason: "the kernel support 2 h_ratio dx exceeds a quarter of the pipe's length",
+            });
+        }
+        // The pipe and its two driven ends, counted in f64 before anything is allocated.
+        crate::lattice::check_count(
+            (self.length + 2.0 * support) / self.dx + 4.0,
+            crate::lattice::DEFAULT_MAX_PARTICLES,
+        )?;
         let n = (self.length / self.dx).round() as i64;
         let length = n as f64 * self.dx;
         let depth = (support / self.dx).ceil() as i64 + 1;

@@ -192,11 +192,43 @@ impl Pipe1d {
                 reason: "zero: the error norms are relative to the amplitude",
             });
         }
+        if self.omega <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "omega",
+                value: self.omega,
+                reason: "must be positive (rad/s): zero drives no wave",
+            });
+        }
+        if self.amplitude.abs() < 1e-30 * self.rho0 * self.c0 * self.c0 {
+            return Err(Error::InvalidParameter {
+                name: "amplitude",
+                value: self.amplitude,
+                reason:
+                    "|pA| / (rho0 c0^2) below 1e-30: drho would lose its digits (subnormal in f32)",
+            });
+        }
         if self.amplitude.abs() >= self.rho0 * self.c0 * self.c0 {
             return Err(Error::InvalidParameter {
                 name: "amplitude",
                 value: self.amplitude,
                 reason: "|pA| >= rho0 c0^2: the density rho0 + drho would reach zero",
+            });
+        }
+        if 2.0 * self.h() > self.x_max - self.x_min {
+            return Err(Error::InvalidParameter {
+                name: "h_ratio",
+                value: self.h_ratio,
+                reason:
+                    "the kernel support 2h = 2 h_ratio dx is wider than the pipe [x_min, x_max]",
+            });
+        }
+        // The builder refuses it too, but only after the stability check, whose budget
+        // is this count.
+        let steps = self.steps();
+        if steps.is_nan() || steps > crate::simulation::DEFAULT_MAX_STEPS as f64 {
+            return Err(Error::TooManySteps {
+                steps,
+                limit: crate::simulation::DEFAULT_MAX_STEPS,
             });
         }
         Ok(())

@@ -148,6 +148,20 @@ impl PlaneWave2d {
         positive("amplitude", self.amplitude)?;
         positive("c0", self.c0)?;
         positive("rho0", self.rho0)?;
+        if self.periods < 0.25 {
+            return Err(Error::InvalidParameter {
+                name: "periods",
+                value: self.periods,
+                reason: "must be at least 0.25: a shorter run's phase is round-off, not a speed",
+            });
+        }
+        if !(self.periods * 2.0 * core::f64::consts::PI * self.wavelength / self.c0).is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "periods",
+                value: self.periods,
+                reason: "the run's duration periods * wavelength / c0 overflows",
+            });
+        }
         if !(0.0..=90.0).contains(&self.angle_deg) {
             return Err(Error::InvalidParameter {
                 name: "angle_deg",

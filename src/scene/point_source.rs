@@ -17,7 +17,7 @@ use crate::source::CylindricalWave;
 use crate::source::RampedTone;
 use crate::source::Source;
 use crate::source::SphericalWave;
-use crate::stability::StabilityCheck;
+use crate::stability::{StabilityCheck, Warning};
 
 /// A point-like source in open space: the particles of a lattice (spacing `dx`, one at
 /// the centre's position, the centre at the origin) inside a ball (3D) or disc (2D) of
@@ -139,6 +139,8 @@ pub struct PointSourceOutcome {
     pub t_end: f64,
     /// Run statistics.
     pub stats: RunStats,
+    /// The run's warnings ([`Simulation::warnings`](crate::Simulation::warnings)).
+    pub warnings: Vec<Warning>,
 }
 
 /// A microphone's record: `(r, ray, peak SPH, peak exact)`.
@@ -162,11 +164,14 @@ impl PointSource {
         ] {
             positive(name, v)?;
         }
-        if !(self.ramp_periods >= 0.0 && self.ramp_periods.is_finite()) {
+        if !(self.ramp_periods == 0.0
+            || (self.ramp_periods >= RampedTone::<f64>::MIN_RAMP_PERIODS
+                && self.ramp_periods.is_finite()))
+        {
             return Err(Error::InvalidParameter {
                 name: "ramp_periods",
                 value: self.ramp_periods,
-                reason: "must be finite and >= 0",
+                reason: "must be 0 or finite and at least 0.05 (RampedTone::MIN_RAMP_PERIODS)",
             });
         }
         if self.wavelength < 4.0 * self.dx {
@@ -191,6 +196,13 @@ impl PointSource {
                 value: self.source_radius,
                 reason: "must exceed the kernel support plus one spacing (the driven shell \
                          leaves out the centre)",
+            });
+        }
+        if self.source_radius > 100.0 * self.wavelength {
+            return Err(Error::InvalidParameter {
+                name: "source_radius",
+                value: self.source_radius,
+                reason: "must be at most 100 wavelengths (the domain grows with it)",
             });
         }
         if self.periods <= self.ramp_periods + 1.25 {
@@ -428,7 +440,13 @@ impl PointSource {
             ControlFlow::Continue(())
         })?;
         let t_end = sim.t().as_f64();
-        let fit_range = (a + h, a + c0 * (t_end - (self.ramp_periods + 1.0) * period));
+        // The 3D wave leaves the pulsating sphere r = a at t = 0; the 2D wave leaves the
+        // line source at the centre, so at radius a it is a's travel time late.
+        let start = if D == 3 { a } else { 0.0 };
+        let fit_range = (
+            a + h,
+            start + c0 * (t_end - (self.ramp_periods + 1.0) * period),
+        );
         let radius_of = |i: usize| {
             sim.particles().x()[i]
                 .iter()
@@ -450,7 +468,8 @@ impl PointSource {
             return Err(Error::InvalidParameter {
                 name: "dx",
                 value: dx,
-                reason: "too coarse: fewer than 3 microphones where the full amplitude has passed",
+                reason: "fewer than 3 microphones where the full amplitude has passed: a finer \
+                         dx, more periods or a smaller source_radius gives more",
             });
         }
         let fit = |pick: &dyn Fn(&Microphone) -> f64| {
@@ -488,6 +507,13 @@ impl PointSource {
             }
             profile.push((r, p, pe));
         }
+        if !(den > 0.0 && den.is_finite() && num.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "periods",
+                value: self.periods,
+                reason: "too short for the source radius: no exact field reaches the fluid",
+            });
+        }
         Ok(PointSourceOutcome {
             dim: D,
             rel_err: (num / den).sqrt(),
@@ -503,6 +529,7 @@ impl PointSource {
             domain_radius,
             t_end,
             stats,
+            warnings: sim.warnings(),
         })
     }
 }

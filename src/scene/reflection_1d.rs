@@ -238,8 +238,15 @@ impl PulseReflection1d {
                 reason: "must be at most sigma / 4 to resolve the pulse",
             });
         }
-        if self.end == PipeEnd::Absorbing {
-            positive("sponge_thickness", self.sponge_thickness)?;
+        // Checked whatever the end: a NaN in an unused field is still a caller's bug.
+        positive("sponge_thickness", self.sponge_thickness)?;
+        positive("sponge_round_trip", self.sponge_round_trip)?;
+        if self.sponge_round_trip >= 1.0 {
+            return Err(Error::InvalidParameter {
+                name: "sponge_round_trip",
+                value: self.sponge_round_trip,
+                reason: "must be below 1 (the sponge's round-trip amplitude factor)",
+            });
         }
         Ok(())
     }

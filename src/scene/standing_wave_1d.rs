@@ -113,6 +113,13 @@ impl StandingWave1d {
         positive("c0", self.c0)?;
         positive("rho0", self.rho0)?;
         positive("periods", self.periods)?;
+        if self.h_ratio <= 0.5 {
+            return Err(Error::InvalidParameter {
+                name: "h_ratio",
+                value: self.h_ratio,
+                reason: "h <= dx/2: the kernel support 2h holds no neighbour",
+            });
+        }
         let n = (self.length / self.dx).round() as usize;
         let length = n as f64 * self.dx;
         let h = self.h_ratio * self.dx;
@@ -121,7 +128,7 @@ impl StandingWave1d {
             return Err(Error::InvalidParameter {
                 name: "length",
                 value: length,
-                reason: "must be at least two kernel supports (4 h) for single mirror images",
+                reason: "must be at least two kernel supports (4 h, h = h_ratio dx) for single mirror images",
             });
         }
         let k = core::f64::consts::PI / length;

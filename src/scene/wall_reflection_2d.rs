@@ -13,7 +13,7 @@ use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 use crate::simulation::{RunStats, SimulationBuilder};
 use crate::source::NoSource;
-use crate::stability::lattice_phase_speed;
+use crate::stability::{lattice_phase_speed, Warning};
 
 /// Largest number of particles (both runs together) the scene builds before it refuses:
 /// grazing angles need long domains (their length grows like `1 / cos(theta)`).
@@ -222,6 +222,8 @@ pub struct WallReflectionOutcome {
     pub particles: usize,
     /// Statistics of the wall run.
     pub stats: RunStats,
+    /// The wall run's warnings ([`Simulation::warnings`](crate::Simulation::warnings)).
+    pub warnings: Vec<Warning>,
 }
 
 /// Rotates `v` by `angle` (radians).
@@ -388,14 +390,8 @@ impl WallReflection2d {
         }
         let (nx, ny) = self.cells();
         let total = (nx as f64) * (ny as f64) * 3.0;
-        if total > WALL_REFLECTION_MAX_PARTICLES as f64 {
-            return Err(Error::InvalidParameter {
-                name: "dx",
-                value: self.dx,
-                reason: "the domain would exceed WALL_REFLECTION_MAX_PARTICLES: \
-                         use a larger dx or a smaller angle",
-            });
-        }
+        // The domain grows with the packet (sigma), the angle and 1 / dx.
+        crate::lattice::check_count(total, WALL_REFLECTION_MAX_PARTICLES)?;
         Ok(())
     }
 
@@ -453,7 +449,7 @@ impl WallReflection2d {
         equations: E,
         t_end: f64,
         mut observe: impl FnMut(u64, f64, &Particles<T, 2>),
-    ) -> Result<(RunStats, Vec<f64>)>
+    ) -> Result<(RunStats, Vec<f64>, Vec<Warning>)>
     where
         T: Real,
         K: Kernel<T, 2>,
@@ -499,7 +495,7 @@ impl WallReflection2d {
             .iter()
             .map(|d| d.as_f64() * c0_squared)
             .collect();
-        Ok((stats, p))
+        Ok((stats, p, sim.warnings()))
     }
 
     /// Runs the wall case and the free reference in scalar `T` with the cubic spline and
@@ -548,6 +544,14 @@ impl WallReflection2d {
         let wall = Wall::rigid([T::zero(), T::zero()], [T::zero(), T::one()])?;
         let v_lattice = self.lattice_group_velocity_with(&kernel, self.direction());
         let group_speed = v_lattice[0].hypot(v_lattice[1]);
+        if !group_speed.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "courant",
+                value: self.courant,
+                reason: "above the leap-frog's stability limit on this lattice: the carrier \
+                         has no real frequency",
+            });
+        }
         // The scheme must carry the packet roughly where it is sent: at too few points
         // per wavelength the lattice group velocity turns away (standard SPH at dx
         // 0.15 sends it back, at -151 degrees) and the measured angle means nothing.
@@ -575,7 +579,7 @@ impl WallReflection2d {
         // The free run: the fluid continued below the wall, no wall.
         let mut free_above: Vec<(u64, Vec<f64>)> = Vec::new();
         let mut free_start = 0.0;
-        let (_, free_end) = self.run_lattice::<T, _, _>(
+        let (_, free_end, _) = self.run_lattice::<T, _, _>(
             &free_x,
             kernel.clone(),
             linear.clone(),
@@ -605,7 +609,7 @@ impl WallReflection2d {
         let (mut incident, mut reflected) = (Vec::new(), Vec::new());
         let mut next_free = 0;
         let n_wall = above.len();
-        let (stats, p_wall_end) = self.run_lattice::<T, _, _>(
+        let (stats, p_wall_end, warnings) = self.run_lattice::<T, _, _>(
             &above,
             kernel,
             MirrorWalls::new(linear, vec![wall]),
@@ -737,6 +741,7 @@ impl WallReflection2d {
             free_end: free_field,
             particles: free_x.len() + n_wall,
             stats,
+            warnings,
         })
     }
 }

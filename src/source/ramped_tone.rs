@@ -45,17 +45,24 @@ fn one_minus_cos_over<T: Real>(b: T, tau: T) -> T {
 }
 
 impl<T: Real> RampedTone<T> {
+    /// The shortest non-zero ramp, in periods of the tone.
+    pub const MIN_RAMP_PERIODS: f64 = 0.05;
+
     /// A tone of amplitude `amplitude`, angular frequency `omega` (rad/s, > 0) and ramp
-    /// duration `ramp` (s, >= 0).
+    /// duration `ramp` (s): zero (a sudden start) or at least
+    /// [`MIN_RAMP_PERIODS`](Self::MIN_RAMP_PERIODS) periods. A shorter ramp is a jump
+    /// whose bandwidth `pi / ramp` no time step or quadrature resolves.
     pub fn new(amplitude: T, omega: T, ramp: T) -> Result<Self> {
         finite("amplitude", amplitude.as_f64())?;
         positive("omega", omega.as_f64())?;
         finite("ramp", ramp.as_f64())?;
-        if ramp < T::zero() {
+        let period = 2.0 * core::f64::consts::PI / omega.as_f64();
+        let ramp_f = ramp.as_f64();
+        if ramp_f < 0.0 || (ramp_f > 0.0 && ramp_f < Self::MIN_RAMP_PERIODS * period) {
             return Err(crate::Error::InvalidParameter {
                 name: "ramp",
-                value: ramp.as_f64(),
-                reason: "must be >= 0",
+                value: ramp_f,
+                reason: "must be 0 or at least 0.05 periods",
             });
         }
         Ok(Self {

@@ -36,6 +36,63 @@ impl Default for Safety {
     }
 }
 
+/// The most neighbour-list entries a build may hold: 2^30, 4 GiB of `u32` indices.
+pub const MAX_NEIGHBOR_ENTRIES: f64 = 1_073_741_824.0;
+
+/// Particles whose neighbours are counted to estimate the list's size.
+const NEIGHBOR_SAMPLES: usize = 32;
+
+/// Refuses a smoothing length that is absurd for the particles, before the neighbour
+/// list is built: a kernel support `radius` more than ten times as wide as the whole
+/// particle set in every direction (open domains), and a list whose size, estimated from the neighbours of 32
+/// particles spread over the set, exceeds [`MAX_NEIGHBOR_ENTRIES`]. Costs `O(32 N)`.
+pub(crate) fn check_support<T: Real, const D: usize, B: crate::neighbor::Domain<T, D>>(
+    particles: &Particles<T, D>,
+    domain: &B,
+    h: T,
+    radius: T,
+) -> Result<()> {
+    let x = particles.x();
+    let n = x.len();
+    if n < 2 {
+        return Ok(());
+    }
+    let radius = radius.as_f64();
+    if domain.periodic_box().is_none() {
+        let mut widest = 0.0f64;
+        for k in 0..D {
+            let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                (lo.min(p[k].as_f64()), hi.max(p[k].as_f64()))
+            });
+            widest = widest.max(hi - lo);
+        }
+        if radius > 10.0 * widest {
+            return Err(Error::InvalidParameter {
+                name: "h",
+                value: h.as_f64(),
+                reason: "the kernel support is more than ten times as wide as the whole particle                          set: h (h/dx) too large for the spacing",
+            });
+        }
+    }
+    let samples = NEIGHBOR_SAMPLES.min(n);
+    let mut count = 0usize;
+    for s in 0..samples {
+        let i = s * (n - 1) / (samples - 1).max(1);
+        count += x
+            .iter()
+            .filter(|xj| norm_squared(&domain.xij(&x[i], xj)).as_f64().sqrt() < radius)
+            .count();
+    }
+    let entries = count as f64 / samples as f64 * n as f64;
+    if entries > MAX_NEIGHBOR_ENTRIES {
+        return Err(Error::TooManyNeighbors {
+            entries,
+            limit: MAX_NEIGHBOR_ENTRIES,
+        });
+    }
+    Ok(())
+}
+
 /// Fails with [`Error::OverlappingParticles`] if two particles are closer than
 /// `OVERLAP_FRACTION * h` (among the pairs of `neighbors`), and with
 /// [`Error::InvalidParameter`] (`h`) if no two particles are within the kernel support
@@ -63,14 +120,16 @@ pub(crate) fn check_pairs<T: Real, const D: usize, B: crate::neighbor::Domain<T,
             if r < limit {
                 return Err(Error::OverlappingParticles { i, j, distance: r });
             }
-            interacting |= r < support;
+            // A pair at the support's edge (to rounding) has W = 0: no interaction.
+            interacting |= r < support * (1.0 - 1e-9);
         }
     }
     if !interacting && particles.len() > 1 {
         return Err(Error::InvalidParameter {
             name: "h",
             value: h.as_f64(),
-            reason: "no two particles within the kernel support: h too small for the spacing",
+            reason:
+                "no two particles within the kernel support: h (h/dx) too small for the spacing",
         });
     }
     Ok(())

@@ -26,7 +26,7 @@ pub mod resolution;
 pub use amplification::{
     leap_frog_amplification, predictor_corrector_amplification, stable_omega_dt, GrowthBudget,
 };
-pub use guard::{DEFAULT_GROWTH_FACTOR, OVERLAP_FRACTION};
+pub use guard::{DEFAULT_GROWTH_FACTOR, MAX_NEIGHBOR_ENTRIES, OVERLAP_FRACTION};
 pub use lattice::{
     lattice_phase_speed, lattice_spectrum, lattice_symbol, max_stable_dt, LatticeSpectrum,
 };
