@@ -139,6 +139,10 @@ const TARGETS: &[Target] = &[
         ],
     },
     Target {
+        name: "interface_1d",
+        base: &["--rho-ratio", "10", "--out", "OUT"],
+    },
+    Target {
         name: "stability",
         base: &["--out", "OUT"],
     },

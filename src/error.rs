@@ -138,6 +138,18 @@ pub enum Error {
         clearance: f64,
     },
 
+    /// A particle lies in regions of two different media
+    /// ([`MediaAcoustics`](crate::MediaAcoustics)).
+    #[error("particle {particle} lies in regions of two media ({first} and {second}): media regions must not overlap")]
+    OverlappingMedia {
+        /// The particle.
+        particle: usize,
+        /// The medium of the first region holding it.
+        first: usize,
+        /// The medium of another region holding it.
+        second: usize,
+    },
+
     /// A run would take more steps than its limit; refused before the first step.
     #[error("the run needs {} steps (its duration t_end over dt), more than the limit of {limit} (SimulationBuilder::max_steps): a shorter run, or a larger dt or Courant number, needs fewer", Number(*steps))]
     TooManySteps {

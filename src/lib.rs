@@ -93,7 +93,7 @@ pub use engine::{
 };
 pub use equations::{
     AcousticEquations, AdjointCorrectedAcoustics, CorrectedAcoustics, CorrectedSum,
-    LinearAcoustics, Linearisation, Operators,
+    LinearAcoustics, Linearisation, MediaAcoustics, Medium, Operators,
 };
 pub use error::{Error, Result};
 pub use integrator::{AcousticSystem, Integrator, LeapFrog, PredictorCorrector};

@@ -10,16 +10,19 @@
 //! plus the equation of state $p(\delta\rho)$. [`LinearAcoustics`] is the paper's
 //! eqs (10)-(12); [`CorrectedAcoustics`] adds the kernel gradient correction;
 //! [`AdjointCorrectedAcoustics`] pairs the corrected gradient with its adjoint
-//! divergence, so that the scheme conserves energy with every boundary.
+//! divergence, so that the scheme conserves energy with every boundary;
+//! [`MediaAcoustics`] carries several media, set by region, across interfaces.
 
 mod adjoint_corrected;
 mod corrected_acoustics;
 mod linear_acoustics;
+mod media;
 mod operators;
 
 pub use adjoint_corrected::AdjointCorrectedAcoustics;
 pub use corrected_acoustics::{CorrectedAcoustics, CorrectedSum};
 pub use linear_acoustics::{LinearAcoustics, Linearisation};
+pub use media::{MediaAcoustics, Medium, MAX_MEDIA};
 pub use operators::Operators;
 
 use crate::engine::{Continuity, GeometryContext, Momentum, PairEquation};

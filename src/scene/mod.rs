@@ -16,6 +16,10 @@ mod standing_wave_1d;
 
 pub use standing_wave_1d::{StandingWave1d, StandingWaveOutcome};
 
+mod interface_1d;
+/// A pulse crossing the interface between two fluids in 1D.
+pub use interface_1d::{Interface1d, InterfaceOutcome};
+
 mod interference_1d;
 
 pub use interference_1d::{Interference1d, InterferenceOutcome};

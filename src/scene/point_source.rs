@@ -40,8 +40,10 @@ use crate::stability::{StabilityCheck, Warning};
 /// parabola through the samples) at "microphone" particles on rays from the centre
 /// (along x, the xy diagonal and in 3D the xyz diagonal), against the exact field sampled
 /// at the same times, and the decay exponent fitted to `ln peak` over `ln r` where the
-/// full amplitude has passed (from `a + h` to `a + c0 (t_end - T_r - T)`), for the
-/// SPH and the exact peaks; theory: -1 in 3D, -1/2 in the 2D far field.
+/// full amplitude has passed (from `a + h` to `a + c0 (t_end - T_r - T)` in 3D, where
+/// the wave leaves the sphere `r = a` at `t = 0`, and to `c0 (t_end - T_r - T)` in 2D,
+/// where it leaves the line source at the centre), for the SPH and the exact peaks;
+/// theory: -1 in 3D, -1/2 in the 2D far field.
 ///
 /// ```
 /// use sph_acoustics::scene::PointSource;
