@@ -109,6 +109,13 @@ fn errors(o: &sph_acoustics::scene::InterfaceOutcome) -> (f64, f64) {
 }
 
 fn run(args: &Args) -> Result<String, Box<dyn Error>> {
+    if !(args.max_pair_steps.is_finite() && args.max_pair_steps > 0.0) {
+        return Err(format!(
+            "--max-pair-steps must be finite and > 0, not {:e}",
+            args.max_pair_steps
+        )
+        .into());
+    }
     let start = Instant::now();
     let case = case(args, args.particles_per_sigma);
     let o = case.run::<f64>()?;

@@ -164,7 +164,6 @@ impl Interface1d {
         ] {
             positive(name, v)?;
         }
-        self.medium2()?;
         for (name, v) in [("rho_ratio", self.rho_ratio), ("c_ratio", self.c_ratio)] {
             if !(1e-4..=1e4).contains(&v) {
                 return Err(Error::InvalidParameter {
@@ -174,6 +173,7 @@ impl Interface1d {
                 });
             }
         }
+        self.medium2()?;
         if !(4.0..=1e4).contains(&self.particles_per_sigma) {
             return Err(Error::InvalidParameter {
                 name: "particles_per_sigma",
