@@ -143,6 +143,10 @@ const TARGETS: &[Target] = &[
         base: &["--rho-ratio", "10", "--out", "OUT"],
     },
     Target {
+        name: "refraction_2d",
+        base: &["--ppw", "12", "--out", "OUT"],
+    },
+    Target {
         name: "stability",
         base: &["--out", "OUT"],
     },
@@ -228,6 +232,7 @@ const DERIVED: &[&str] = &[
 fn aliases(flag: &str) -> &'static [&'static str] {
     match flag {
         "h-ratio" => &["h/dx"],
+        "ppw" => &["points_per_wavelength", "points per wavelength"],
         "dims" | "dim" => &["dimension"],
         _ => &[],
     }

@@ -250,3 +250,43 @@ fn bad_media_are_refused() {
     };
     assert!(bad.run::<f64>().is_err());
 }
+
+/// An oblique wave at a 2D interface (c2/c1 1.5, 30 degrees, 20 points per wavelength):
+/// the transmitted direction within 0.5 degrees of Snell's law and R within 0.02; at 60
+/// degrees, beyond the critical angle (41.8), nothing is transmitted and |R| is within
+/// 6% of 1.
+#[test]
+fn refraction_follows_snell_and_total_reflection_beyond_critical() {
+    use sph_acoustics::scene::Refraction2d;
+    let oblique = Refraction2d {
+        points_per_wavelength: 20.0,
+        ..Refraction2d::default()
+    }
+    .run::<f64>()
+    .unwrap();
+    assert!(!oblique.total);
+    assert!(
+        (oblique.angle_measured_deg - oblique.angle_exact_deg).abs() < 0.5,
+        "{} against Snell {}",
+        oblique.angle_measured_deg,
+        oblique.angle_exact_deg
+    );
+    assert!(
+        (oblique.r_measured - oblique.r_exact).abs() < 0.02,
+        "R {}",
+        oblique.r_measured
+    );
+    let grazing = Refraction2d {
+        angle_deg: 60.0,
+        points_per_wavelength: 20.0,
+        ..Refraction2d::default()
+    }
+    .run::<f64>()
+    .unwrap();
+    assert!(grazing.total && grazing.angle_measured_deg.is_nan());
+    assert!(
+        (grazing.r_measured - 1.0).abs() < 0.06,
+        "|R| {}",
+        grazing.r_measured
+    );
+}

@@ -362,7 +362,20 @@ pub fn write_field_png(
     points: &[(f64, f64, f64)],
     cell: f64,
     scale: f64,
+    size: (u32, u32),
+) -> Result<(), Box<dyn Error>> {
+    write_field_png_with_line(path, title, points, cell, scale, size, None)
+}
+
+/// [`write_field_png`] with a horizontal black line at `y = line` (an interface).
+pub fn write_field_png_with_line(
+    path: &Path,
+    title: &str,
+    points: &[(f64, f64, f64)],
+    cell: f64,
+    scale: f64,
     (width, height): (u32, u32),
+    line: Option<f64>,
 ) -> Result<(), Box<dyn Error>> {
     register_font();
     let (mut x0, mut x1, mut y0, mut y1) = (
@@ -408,6 +421,12 @@ pub fn write_field_png(
             colour(v).filled(),
         )
     }))?;
+    if let Some(y) = line {
+        chart.draw_series(LineSeries::new(
+            [(x0 - half, y), (x1 + half, y)],
+            BLACK.stroke_width(2),
+        ))?;
+    }
     root.present()?;
     Ok(())
 }

@@ -20,6 +20,10 @@ mod interface_1d;
 /// A pulse crossing the interface between two fluids in 1D.
 pub use interface_1d::{Interface1d, InterfaceOutcome};
 
+mod refraction_2d;
+/// An oblique wave refracting at an interface between two fluids in 2D.
+pub use refraction_2d::{Refraction2d, RefractionOutcome};
+
 mod interference_1d;
 
 pub use interference_1d::{Interference1d, InterferenceOutcome};
