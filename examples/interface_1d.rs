@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example interface_1d -- --rho-ratio 10
 //! cargo run --release --example interface_1d -- --rho-ratio 2 --c-ratio 0.5
-//! cargo run --release --example interface_1d -- --media air-water --h-ratio 1.3
+//! cargo run --release --example interface_1d -- --media air-water   # h/dx 1.3, 40 per sigma
 //! cargo run --release --example interface_1d -- --sweep       # R, T against resolution
 //! ```
 //!
@@ -51,12 +51,14 @@ struct Args {
     /// A named pair of media instead of the ratios.
     #[arg(long, value_enum)]
     media: Option<Media>,
-    /// Particles per standard deviation of the narrower pulse.
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
-    particles_per_sigma: f64,
-    /// Smoothing length over spacing, h/dx.
-    #[arg(long, default_value_t = 3.25, allow_negative_numbers = true)]
-    h_ratio: f64,
+    /// Particles per standard deviation of the narrower pulse [default: 20; 40 with
+    /// --media].
+    #[arg(long, allow_negative_numbers = true)]
+    particles_per_sigma: Option<f64>,
+    /// Smoothing length over spacing, h/dx [default: 3.25; 1.3 with --media, which
+    /// keeps the interface residue in the stiff medium small].
+    #[arg(long, allow_negative_numbers = true)]
+    h_ratio: Option<f64>,
     /// Courant number c_max dt / h over sqrt(rho_min / rho_max).
     #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     courant: f64,
@@ -88,7 +90,9 @@ fn case(args: &Args, particles_per_sigma: f64) -> Interface1d {
         rho_ratio,
         c_ratio,
         particles_per_sigma,
-        h_ratio: args.h_ratio,
+        h_ratio: args
+            .h_ratio
+            .unwrap_or(if args.media.is_some() { 1.3 } else { 3.25 }),
         courant: args.courant,
         max_pair_steps: args.max_pair_steps,
         ..Interface1d::default()
@@ -117,7 +121,10 @@ fn run(args: &Args) -> Result<String, Box<dyn Error>> {
         .into());
     }
     let start = Instant::now();
-    let case = case(args, args.particles_per_sigma);
+    let particles_per_sigma =
+        args.particles_per_sigma
+            .unwrap_or(if args.media.is_some() { 40.0 } else { 20.0 });
+    let case = case(args, particles_per_sigma);
     let o = case.run::<f64>()?;
     let wall_s = start.elapsed().as_secs_f64();
     let dir = common::out_dir(&args.out)?;

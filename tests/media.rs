@@ -15,7 +15,7 @@ fn lattice(eq: &MediaAcoustics<f64, 1>, n: i64, dx: f64) -> Particles<f64, 1> {
         .map(|x| eq.state_of_pressure((3.1 * x[0]).sin() + 0.3 * (17.0 * x[0]).cos()))
         .collect();
     let u = x.iter().map(|x| [0.01 * (5.3 * x[0]).cos()]).collect();
-    let mass = x.iter().map(|x| eq.mass_at(x, dx)).collect();
+    let mass = vec![eq.mass_of_volume(dx); x.len()];
     Particles::new(x, u, drho, mass, vec![Role::Fluid; (2 * n) as usize]).unwrap()
 }
 
@@ -41,7 +41,7 @@ fn energy_is_conserved_across_a_strong_interface() {
     let (mut rate, mut scale) = (0.0, 0.0);
     for i in 0..particles.len() {
         let medium = eq.media()[eq.medium_at(&particles.x()[i])];
-        let volume = particles.mass()[i] / medium.rho0();
+        let volume = particles.mass()[i] / eq.background().rho0();
         let p = c_ref2 * particles.drho()[i];
         let dp = c_ref2 * drho_rate[i];
         let term_p = volume * p * dp / medium.bulk_modulus();
@@ -289,4 +289,44 @@ fn refraction_follows_snell_and_total_reflection_beyond_critical() {
         "|R| {}",
         grazing.r_measured
     );
+}
+
+/// A `LatticeScene` of the background's density sets up several media as it stands:
+/// the same particles, masses and rates as the interface built by hand.
+#[test]
+fn a_lattice_scene_of_the_background_density_carries_the_media() {
+    let (air, water) = (
+        Medium::new(1.2, 340.0).unwrap(),
+        Medium::new(1000.0, 1480.0).unwrap(),
+    );
+    let eq = MediaAcoustics::<f64, 1>::new(air)
+        .with_region(Region::half_space([0.0], [1.0]).unwrap(), water)
+        .unwrap();
+    let dx = 0.01;
+    let manual = lattice(&eq, 60, dx);
+    let mut parts = LatticeScene::new(Region::cuboid([-0.6], [0.6]).unwrap(), dx, air.rho0())
+        .unwrap()
+        .parts(eq.clone())
+        .unwrap();
+    parts.set_fields(|x| {
+        (
+            eq.state_of_pressure((3.1 * x[0]).sin() + 0.3 * (17.0 * x[0]).cos()),
+            [0.01 * (5.3 * x[0]).cos()],
+        )
+    });
+    let scene = &parts.particles;
+    assert_eq!(scene.len(), manual.len());
+    let h = 1.3 * dx;
+    let rates = |p: &Particles<f64, 1>| {
+        let mut neighbors = NeighborList::new();
+        AllPairs.find(p.x(), 2.0 * h, &mut neighbors);
+        evaluate_rates(&eq, &CubicSpline, h, p, &neighbors)
+    };
+    let ((a, b, _), (c, d, _)) = (rates(scene), rates(&manual));
+    for i in 0..scene.len() {
+        assert_relative_eq!(scene.x()[i][0], manual.x()[i][0], epsilon = 1e-12);
+        assert_relative_eq!(scene.mass()[i], manual.mass()[i], max_relative = 1e-12);
+        assert_relative_eq!(a[i], c[i], max_relative = 1e-9, epsilon = 1e-12);
+        assert_relative_eq!(b[i][0], d[i][0], max_relative = 1e-9, epsilon = 1e-12);
+    }
 }

@@ -69,8 +69,6 @@ impl<T: Real> Medium<T> {
 /// The per-medium factors the pair loops read.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Factors<T> {
-    /// `1 / rho0` (m^D/kg).
-    inv_rho0: T,
     /// `rho0 c0^2 / c_ref^2`: the continuity finish.
     stiffness: T,
     /// `c_ref^2 / rho0`: the momentum finish.
@@ -85,8 +83,9 @@ struct Factors<T> {
 /// background's density, `q = p / c_ref^2` with `c_ref` the background's sound speed,
 /// so that [`pressure`](AcousticEquations::pressure) is `c_ref^2 q` for every particle
 /// and every tool that reads pressure (probes, snapshots, sources written for the
-/// background) works unchanged. With `V_j = m_j / rho0_j` the particle volumes
-/// (particles of mass `rho0 dx^D` of their medium), the rates are the volume form
+/// background) works unchanged. With `V_j = m_j / rho_ref` the particle volumes
+/// (every particle's mass is the background's `rho_ref dx^D`, whatever its medium:
+/// [`mass_of_volume`](Self::mass_of_volume)), the rates are the volume form
 ///
 /// $$ \frac{dp_i}{dt} = K_i \sum_j V_j\, \mathbf u_{ij} \cdot \nabla_i W_{ij}, \qquad
 ///    \frac{d\mathbf u_i}{dt} = -\frac{1}{\rho_i} \sum_j V_j\, (p_i + p_j)\, \nabla_i W_{ij}, $$
@@ -95,8 +94,9 @@ struct Factors<T> {
 /// $\sum_i V_i \left(p_i^2 / 2K_i + \rho_i |\mathbf u_i|^2 / 2\right)$ is conserved
 /// at any contrast, and pressure and velocity, not density, are what the pairs
 /// exchange across an interface. In one medium this is [`LinearAcoustics`]
-/// (strict) with `V_j = m_j / rho0`; a one-medium scene should use that, which keeps
-/// no region to test per particle.
+/// (strict); a one-medium scene should use that, which keeps no region to test per
+/// particle. A [`LatticeScene`](crate::LatticeScene) built with the background's
+/// density gives the right masses for any number of media.
 ///
 /// The stable time step falls with the density contrast (about
 /// `c_max dt / h <= 4 sqrt(rho_min / rho_max)` with the cubic spline): the builder's
@@ -120,6 +120,8 @@ struct Factors<T> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MediaAcoustics<T, const D: usize> {
     media: Vec<Medium<T>>,
+    /// `1 / rho0` of the background: a particle's volume is its mass times this.
+    inv_rho_ref: T,
     factors: Vec<Factors<T>>,
     /// Regions in order, each with its medium's index.
     regions: Vec<(Region<T, D>, usize)>,
@@ -130,6 +132,7 @@ impl<T: Real, const D: usize> MediaAcoustics<T, D> {
     pub fn new(background: Medium<T>) -> Self {
         let mut media = Self {
             media: Vec::new(),
+            inv_rho_ref: T::one() / background.rho0,
             factors: Vec::new(),
             regions: Vec::new(),
         };
@@ -141,7 +144,6 @@ impl<T: Real, const D: usize> MediaAcoustics<T, D> {
         let c_ref = self.media.first().map_or(medium.c0, |m| m.c0);
         let c_ref2 = c_ref * c_ref;
         self.factors.push(Factors {
-            inv_rho0: T::one() / medium.rho0,
             stiffness: medium.bulk_modulus() / c_ref2,
             mobility: c_ref2 / medium.rho0,
         });
@@ -205,10 +207,13 @@ impl<T: Real, const D: usize> MediaAcoustics<T, D> {
         p / (c * c)
     }
 
-    /// The particle mass (kg, per unit area in 1D, per unit length in 2D) of a particle
-    /// of volume `volume` (m^D) at `x`: `rho0 volume` of its medium.
-    pub fn mass_at(&self, x: &[T; D], volume: T) -> T {
-        self.media[self.medium_at(x)].rho0 * volume
+    /// The particle mass (kg, per unit area in 1D, per unit length in 2D) these
+    /// equations expect for a particle of volume `volume` (m^D): the background's
+    /// `rho0 volume` in every medium (the mass labels the volume; each medium's density
+    /// enters through the rates' factors). So a [`LatticeScene`](crate::LatticeScene) of
+    /// the background's density sets up a scene of several media as it stands.
+    pub fn mass_of_volume(&self, volume: T) -> T {
+        self.media[0].rho0 * volume
     }
 }
 
@@ -222,10 +227,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for MediaAcoustics<
 
     #[inline(always)]
     fn initialize(&self, particle: &ParticleState<T, D>) -> ([T; D], T) {
-        (
-            particle.u,
-            particle.mass * self.factors_at(&particle.x).inv_rho0,
-        )
+        (particle.u, particle.mass * self.inv_rho_ref)
     }
 
     #[inline(always)]
@@ -263,10 +265,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for MediaAcoustics<T,
 
     #[inline(always)]
     fn initialize(&self, particle: &ParticleState<T, D>) -> (T, T) {
-        (
-            particle.drho,
-            particle.mass * self.factors_at(&particle.x).inv_rho0,
-        )
+        (particle.drho, particle.mass * self.inv_rho_ref)
     }
 
     #[inline(always)]

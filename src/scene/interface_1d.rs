@@ -346,7 +346,7 @@ impl Interface1d {
             let p = self.amplitude * (-0.5 * s * s).exp();
             drho.push(equations.state_of_pressure(T::of(p)));
             u.push([T::of(p / (medium.rho0().as_f64() * c))]);
-            mass.push(equations.mass_at(xi, T::of(dx)));
+            mass.push(equations.mass_of_volume(T::of(dx)));
         }
         let particles = Particles::new(x, u, drho, mass, vec![Role::Fluid; n])?;
         let h = T::of(self.h_ratio * dx);

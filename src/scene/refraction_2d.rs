@@ -423,7 +423,7 @@ impl Refraction2d {
             drho.push(equations.state_of_pressure(T::of(p)));
             let speed = p / (rho1 * c1);
             u.push([T::of(unit[0] * speed), T::of(unit[1] * speed)]);
-            mass.push(equations.mass_at(xi, T::of(run.dx * run.dy)));
+            mass.push(equations.mass_of_volume(T::of(run.dx * run.dy)));
         }
         let particles = Particles::new(x, u, drho, mass, vec![Role::Fluid; n])?;
         let h = self.h_ratio * run.dy;
