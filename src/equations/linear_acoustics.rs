@@ -89,6 +89,39 @@ pub(crate) fn dot_nonzero<T: Real, const D: usize>(a: &[T; D], b: &[T; D]) -> T 
     sum
 }
 
+/// The divergence terms of one pair, `(u_i, V_i)` and `(u_j, V_j)`: with
+/// $s = \mathbf u_{ij}\cdot\nabla_i W_{ij}$, row `i` gains $V_j s$ and row `j` $V_i s$.
+#[inline(always)]
+pub(crate) fn divergence_pair<T: Real, const D: usize>(
+    grad: &[T; D],
+    a: &([T; D], T),
+    b: &([T; D], T),
+    sum_i: &mut T,
+    sum_j: &mut T,
+) {
+    let s = dot_nonzero(&sub(&a.0, &b.0), grad);
+    *sum_i = *sum_i + b.1 * s;
+    *sum_j = *sum_j + a.1 * s;
+}
+
+/// The symmetric gradient terms of one pair, `(P_i, w_i)` and `(P_j, w_j)`: row `i`
+/// gains $-w_j (P_i + P_j)\nabla_i W_{ij}$ and row `j` $+w_i (P_i + P_j)\nabla_i W_{ij}$.
+#[inline(always)]
+pub(crate) fn symmetric_gradient_pair<T: Real, const D: usize>(
+    grad: &[T; D],
+    a: &(T, T),
+    b: &(T, T),
+    sum_i: &mut [T; D],
+    sum_j: &mut [T; D],
+) {
+    let sum = a.0 + b.0;
+    let (factor_i, factor_j) = (b.1 * sum, a.1 * sum);
+    for k in 0..D {
+        sum_i[k] = sum_i[k] - factor_i * grad[k];
+        sum_j[k] = sum_j[k] + factor_j * grad[k];
+    }
+}
+
 impl<T: Real> LinearAcoustics<T> {
     /// `p / rho^2` of a particle with density perturbation `drho`.
     #[inline(always)]
@@ -126,9 +159,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for LinearAcoustics
         sum_i: &mut T,
         sum_j: &mut T,
     ) {
-        let s = dot_nonzero(&sub(&a.0, &b.0), &pair.grad);
-        *sum_i = *sum_i + b.1 * s;
-        *sum_j = *sum_j + a.1 * s;
+        divergence_pair(&pair.grad, a, b, sum_i, sum_j);
     }
 
     #[inline(always)]
@@ -164,12 +195,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for LinearAcoustics<T
         sum_i: &mut [T; D],
         sum_j: &mut [T; D],
     ) {
-        let factor_i = b.1 * (a.0 + b.0);
-        let factor_j = a.1 * (b.0 + a.0);
-        for k in 0..D {
-            sum_i[k] = sum_i[k] - factor_i * pair.grad[k];
-            sum_j[k] = sum_j[k] + factor_j * pair.grad[k];
-        }
+        symmetric_gradient_pair(&pair.grad, a, b, sum_i, sum_j);
     }
 
     #[inline(always)]

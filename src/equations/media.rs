@@ -2,13 +2,13 @@
 //! terms in the volume form that keeps the interface conditions (continuous pressure
 //! and normal velocity) and conserves energy at any density and speed contrast.
 
-use super::linear_acoustics::dot_nonzero;
+use super::linear_acoustics::{divergence_pair, symmetric_gradient_pair};
 use super::AcousticEquations;
 use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState};
 use crate::error::{positive, Error, Result};
 use crate::lattice::Region;
 use crate::particles::Particles;
-use crate::scalar::{sub, Real};
+use crate::scalar::Real;
 
 /// The most media one [`MediaAcoustics`] holds (the background and its regions).
 pub const MAX_MEDIA: usize = 64;
@@ -63,6 +63,14 @@ impl<T: Real> Medium<T> {
     /// Bulk modulus `K = rho0 c0^2` (Pa).
     pub fn bulk_modulus(&self) -> T {
         self.rho0 * self.c0 * self.c0
+    }
+
+    /// The same medium in another scalar.
+    pub fn cast<U: Real>(&self) -> Medium<U> {
+        Medium {
+            rho0: U::of(self.rho0.as_f64()),
+            c0: U::of(self.c0.as_f64()),
+        }
     }
 }
 
@@ -244,9 +252,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for MediaAcoustics<
         sum_i: &mut T,
         sum_j: &mut T,
     ) {
-        let s = dot_nonzero(&sub(&a.0, &b.0), &pair.grad);
-        *sum_i = *sum_i + b.1 * s;
-        *sum_j = *sum_j + a.1 * s;
+        divergence_pair(&pair.grad, a, b, sum_i, sum_j);
     }
 
     #[inline(always)]
@@ -282,12 +288,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for MediaAcoustics<T,
         sum_i: &mut [T; D],
         sum_j: &mut [T; D],
     ) {
-        let q = a.0 + b.0;
-        let (factor_i, factor_j) = (b.1 * q, a.1 * q);
-        for k in 0..D {
-            sum_i[k] = sum_i[k] - factor_i * pair.grad[k];
-            sum_j[k] = sum_j[k] + factor_j * pair.grad[k];
-        }
+        symmetric_gradient_pair(&pair.grad, a, b, sum_i, sum_j);
     }
 
     #[inline(always)]

@@ -210,9 +210,9 @@ impl Interface1d {
         let longest = (left + right).max(template1).max(template2) / dx;
         crate::lattice::check_count(longest, self.max_particles)?;
 
-        let interface = MediaAcoustics::new(medium_t::<T>(&self.medium1)?).with_region(
+        let interface = MediaAcoustics::new(self.medium1.cast::<T>()).with_region(
             Region::half_space([T::zero()], [T::one()])?,
-            medium_t::<T>(&medium2)?,
+            medium2.cast::<T>(),
         )?;
         let (x, stats, p) = self.simulate(
             interface,
@@ -222,7 +222,7 @@ impl Interface1d {
             c1,
             t_end,
         )?;
-        let one = MediaAcoustics::new(medium_t::<T>(&self.medium1)?);
+        let one = MediaAcoustics::new(self.medium1.cast::<T>());
         let (x1, _, p1) = self.simulate(
             one,
             (left, left),
@@ -231,7 +231,7 @@ impl Interface1d {
             c1,
             t_end,
         )?;
-        let two = MediaAcoustics::new(medium_t::<T>(&medium2)?);
+        let two = MediaAcoustics::new(medium2.cast::<T>());
         let half2 = reach * sigma2 + margin;
         let (x2, _, p2) = self.simulate(two, (half2, half2), -START * sigma2, sigma2, c2, t_end)?;
 
@@ -376,7 +376,3 @@ const TRAVEL: f64 = 10.0;
 /// The coefficients are fitted this many widths and more from the interface (the
 /// short-wave residue the interface leaves in a much stiffer medium stays closer).
 const GAP: f64 = 4.0;
-
-fn medium_t<T: Real>(m: &Medium<f64>) -> Result<Medium<T>> {
-    Medium::new(T::of(m.rho0()), T::of(m.c0()))
-}

@@ -256,9 +256,9 @@ impl Refraction2d {
         crate::lattice::check_count(nx * rows, self.max_particles)?;
         let nx = nx as usize;
 
-        let interface = MediaAcoustics::new(medium::<T>(&self.medium1)?).with_region(
+        let interface = MediaAcoustics::new(self.medium1.cast::<T>()).with_region(
             Region::half_space([T::zero(), T::zero()], [T::zero(), T::one()])?,
-            medium::<T>(&medium2)?,
+            medium2.cast::<T>(),
         )?;
         let run = Geometry {
             nx,
@@ -271,7 +271,7 @@ impl Refraction2d {
         };
         let (rows_y, amplitude, field, stats) =
             self.simulate(interface, &run, (below, above), t_end)?;
-        let template = MediaAcoustics::new(medium::<T>(&self.medium1)?);
+        let template = MediaAcoustics::new(self.medium1.cast::<T>());
         let (rows_free, amplitude_free, _, _) =
             self.simulate(template, &run, (below, below), t_end)?;
 
@@ -477,8 +477,4 @@ struct Geometry {
 
 fn field_len(nx: usize, rows: &[f64]) -> usize {
     nx * rows.len()
-}
-
-fn medium<T: Real>(m: &Medium<f64>) -> Result<Medium<T>> {
-    Medium::new(T::of(m.rho0()), T::of(m.c0()))
 }
