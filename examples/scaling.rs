@@ -14,7 +14,7 @@
 //! cargo run --release --example scaling -- --no-table1 --no-steps --rates
 //! # every equation on the pair engine, on one 2D scene of 1e5 particles:
 //! cargo run --release --example scaling -- --no-table1 --dims 2 --min-n 100000 \
-//!     --max-n 100000 --max-n-all-pairs 0 --equations linear,kgc,walls,sponge,damped
+//!     --max-n 100000 --max-n-all-pairs 0 --equations linear,kgc,walls,sponge,damped,media
 //! ```
 //!
 //! Time per step is the best of `--runs` (default 3) timed runs: the thread's CPU time
@@ -43,9 +43,9 @@ use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
     permuted, spatial_order, AcousticEquations, AllPairs, CellList, CorrectedAcoustics,
-    CubicSpline, GradientStorage, LinearAcoustics, MirrorWalls, NeighborList, NeighborSearch,
-    NoSource, Open, PairContext, PairEngine, PairList, Particles, Pipe1d, PlaneWave, Role,
-    SimulationBuilder, Sponge, SpongeLayer, Trim, Wall,
+    CubicSpline, GradientStorage, LinearAcoustics, MediaAcoustics, Medium, MirrorWalls,
+    NeighborList, NeighborSearch, NoSource, Open, PairContext, PairEngine, PairList, Particles,
+    Pipe1d, PlaneWave, Region, Role, SimulationBuilder, Sponge, SpongeLayer, Trim, Wall,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -122,6 +122,9 @@ enum Equations {
     /// Linear acoustics with a volume damping, written in this example ([`Damped`]):
     /// an equation from outside the crate, on the same engine.
     Damped,
+    /// Two media (`MediaAcoustics`): a slower fluid of the same density in the upper
+    /// half along the first axis (the region tested per particle and rate).
+    Media,
 }
 
 impl Equations {
@@ -132,6 +135,7 @@ impl Equations {
             Equations::Walls => "walls",
             Equations::Sponge => "sponge",
             Equations::Damped => "damped",
+            Equations::Media => "media",
         }
     }
 }
@@ -413,6 +417,21 @@ where
                 gamma: 10.0,
             };
             measure_with::<D, _, _>(search, name, kind, n, seconds, runs, damped)
+        }
+        Equations::Media => {
+            let background = Medium::new(1.0, 340.0).expect("a valid medium");
+            let slower = Medium::new(1.0, 300.0).expect("a valid medium");
+            let mut point = [0.0; D];
+            point[0] = 0.5 * side;
+            let mut normal = [0.0; D];
+            normal[0] = 1.0;
+            let media = MediaAcoustics::new(background)
+                .with_region(
+                    Region::half_space(point, normal).expect("a valid region"),
+                    slower,
+                )
+                .expect("two media");
+            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, media)
         }
     }
 }
