@@ -258,22 +258,16 @@ struct Outcome {
 }
 
 /// The base arguments with `flag value` put in (replacing the base's own value).
-fn arguments(target: &Target, flag: &str, value: &str, out: &Path) -> Vec<String> {
+fn arguments(target: &Target, flag: &str, value: &str) -> Vec<String> {
+    let own = format!("--{flag}");
     let mut args = Vec::new();
-    let mut i = 0;
-    let out = out.display().to_string();
-    while i < target.base.len() {
-        let word = target.base[i];
-        if word == format!("--{flag}") {
-            i += 2;
-            continue;
-        }
-        args.push(if word == "OUT" {
-            out.clone()
+    let mut words = target.base.iter();
+    while let Some(&word) = words.next() {
+        if word == own {
+            words.next(); // the base's own value
         } else {
-            word.to_string()
-        });
-        i += 1;
+            args.push(word.to_string());
+        }
     }
     // `--flag=value`, so that a value starting with `-` reaches the flag.
     args.push(format!("--{flag}={value}"));
@@ -449,7 +443,7 @@ fn run(args: &Args) -> Result<bool, Box<dyn std::error::Error>> {
             for value in values {
                 cases.push(Case {
                     example: target.name,
-                    args: arguments(target, &flag.name, &value, Path::new("OUT")),
+                    args: arguments(target, &flag.name, &value),
                     flag: flag.name.clone(),
                     value,
                 });

@@ -244,15 +244,5 @@ fn sweep(args: &Args, dir: &std::path::Path) -> Result<(), Box<dyn Error>> {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(line) => {
-            println!("{line}");
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
-    }
+    common::finish(run(&Args::parse()))
 }

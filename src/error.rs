@@ -228,6 +228,24 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
     }
 }
 
+/// Checks that `value` lies in `range` (NaN does not), refusing it with `reason`.
+pub(crate) fn within(
+    name: &'static str,
+    value: f64,
+    range: core::ops::RangeInclusive<f64>,
+    reason: &'static str,
+) -> Result<()> {
+    if range.contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            reason,
+        })
+    }
+}
+
 /// Checks that `value` is finite.
 pub(crate) fn finite(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() {

@@ -90,6 +90,18 @@ pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 /// laptop-class machine (1-5 ns an entry and step).
 pub const DEFAULT_MAX_PAIR_STEPS: f64 = 1e10;
 
+/// Refuses a NaN or non-positive work limit (`f64::INFINITY` lifts it).
+fn check_max_pair_steps(pair_steps: f64) -> Result<()> {
+    if pair_steps.is_nan() || pair_steps <= 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "max_pair_steps",
+            value: pair_steps,
+            reason: "must be positive (f64::INFINITY lifts the limit)",
+        });
+    }
+    Ok(())
+}
+
 /// What a run did and what it cost.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunStats {
@@ -736,13 +748,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 });
             }
         }
-        if self.settings.max_pair_steps.is_nan() || self.settings.max_pair_steps <= 0.0 {
-            return Err(Error::InvalidParameter {
-                name: "max_pair_steps",
-                value: self.settings.max_pair_steps,
-                reason: "must be positive (f64::INFINITY lifts the limit)",
-            });
-        }
+        check_max_pair_steps(self.settings.max_pair_steps)?;
         if self.settings.max_steps == 0 {
             return Err(Error::InvalidParameter {
                 name: "max_steps",
@@ -1080,13 +1086,7 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
     /// (as [`SimulationBuilder::max_pair_steps`], for scenes that build the simulation
     /// for you). A NaN or non-positive limit is refused.
     pub fn set_max_pair_steps(&mut self, pair_steps: f64) -> Result<()> {
-        if pair_steps.is_nan() || pair_steps <= 0.0 {
-            return Err(Error::InvalidParameter {
-                name: "max_pair_steps",
-                value: pair_steps,
-                reason: "must be positive (f64::INFINITY lifts the limit)",
-            });
-        }
+        check_max_pair_steps(pair_steps)?;
         self.max_pair_steps = pair_steps;
         Ok(())
     }

@@ -296,23 +296,34 @@ fn an_integrator_that_ignores_advection_is_an_error() {
     assert!(sim.run(strict.t_end).is_ok());
 }
 
-/// A growth bound that is NaN, infinite, zero, negative or below 1 is refused by name
-/// (NaN would disable the blow-up guard silently; below 1 stops runs that do not grow).
-#[test]
-fn bad_growth_bounds_are_refused() {
+/// The paper's pipe at dx 0.5 (160 particles) with its own `h` and `dt`, no source.
+fn coarse_pipe_builder() -> SimulationBuilder<
+    f64,
+    1,
+    CubicSpline,
+    AllPairs,
+    LinearAcoustics<f64>,
+    LeapFrog<f64, 1>,
+    NoSource,
+> {
     let pipe = Pipe1d {
         dx: 0.5,
         ..Pipe1d::table1()
     };
-    let builder = || {
-        SimulationBuilder::new(
-            pipe.particles::<f64>().unwrap(),
-            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
-            NoSource,
-            pipe.h(),
-            pipe.dt(),
-        )
-    };
+    SimulationBuilder::new(
+        pipe.particles::<f64>().unwrap(),
+        LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
+        NoSource,
+        pipe.h(),
+        pipe.dt(),
+    )
+}
+
+/// A growth bound that is NaN, infinite, zero, negative or below 1 is refused by name
+/// (NaN would disable the blow-up guard silently; below 1 stops runs that do not grow).
+#[test]
+fn bad_growth_bounds_are_refused() {
+    let builder = coarse_pipe_builder;
     for factor in [f64::NAN, f64::INFINITY, 0.0, -1.0, 0.5] {
         let err = builder()
             .growth_bound(Some(factor))
@@ -356,20 +367,7 @@ fn particles_coinciding_across_a_periodic_box_overlap() {
 /// naming the count: a huge end time never saturates the step counter or runs for hours.
 #[test]
 fn runs_beyond_the_step_limit_are_refused() {
-    let pipe = Pipe1d {
-        dx: 0.5,
-        ..Pipe1d::table1()
-    };
-    let builder = |max_steps| {
-        SimulationBuilder::new(
-            pipe.particles::<f64>().unwrap(),
-            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
-            NoSource,
-            pipe.h(),
-            pipe.dt(),
-        )
-        .max_steps(max_steps)
-    };
+    let builder = |max_steps| coarse_pipe_builder().max_steps(max_steps);
     let mut sim = builder(DEFAULT_MAX_STEPS).build().unwrap();
     let err = sim.run(1e30).expect_err("must fail");
     assert!(
@@ -401,19 +399,7 @@ fn runs_beyond_the_step_limit_are_refused() {
 /// can be raised (on the builder or on a built simulation) or lifted.
 #[test]
 fn runs_beyond_the_work_limit_are_refused() {
-    let pipe = Pipe1d {
-        dx: 0.5,
-        ..Pipe1d::table1()
-    };
-    let builder = || {
-        SimulationBuilder::new(
-            pipe.particles::<f64>().unwrap(),
-            LinearAcoustics::new(pipe.rho0, pipe.c0).unwrap(),
-            NoSource,
-            pipe.h(),
-            pipe.dt(),
-        )
-    };
+    let builder = coarse_pipe_builder;
     let mut sim = builder().build().unwrap();
     let entries = sim.neighbors().entry_count() as f64;
     let dt = sim.dt();

@@ -43,6 +43,21 @@ pub fn summary_line(pairs: &[(&str, String)]) -> String {
         .join(" ")
 }
 
+/// Ends an example: prints the summary line of `result` and exits with 0, or prints its
+/// error (`error: ...`) and exits with 2.
+pub fn finish(result: Result<String, Box<dyn Error>>) -> std::process::ExitCode {
+    match result {
+        Ok(line) => {
+            println!("{line}");
+            std::process::ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
 /// Scientific notation with 4 significant digits.
 pub fn sci(v: f64) -> String {
     format!("{v:.4e}")

@@ -4,7 +4,7 @@
 use core::ops::ControlFlow;
 
 use crate::equations::{AcousticEquations, MediaAcoustics, Medium};
-use crate::error::{positive, Error, Result};
+use crate::error::{positive, within, Error, Result};
 use crate::kernel::CubicSpline;
 use crate::lattice::Region;
 use crate::particles::{Particles, Role};
@@ -164,31 +164,31 @@ impl Interface1d {
         ] {
             positive(name, v)?;
         }
-        for (name, v) in [("rho_ratio", self.rho_ratio), ("c_ratio", self.c_ratio)] {
-            if !(1e-4..=1e4).contains(&v) {
-                return Err(Error::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "must be within [1e-4, 1e4]",
-                });
-            }
-        }
+        within(
+            "rho_ratio",
+            self.rho_ratio,
+            1e-4..=1e4,
+            "must be within [1e-4, 1e4]",
+        )?;
+        within(
+            "c_ratio",
+            self.c_ratio,
+            1e-4..=1e4,
+            "must be within [1e-4, 1e4]",
+        )?;
         self.medium2()?;
-        if !(4.0..=1e4).contains(&self.particles_per_sigma) {
-            return Err(Error::InvalidParameter {
-                name: "particles_per_sigma",
-                value: self.particles_per_sigma,
-                reason: "must be within [4, 1e4]",
-            });
-        }
-        if !(0.5..=8.0).contains(&self.h_ratio) {
-            return Err(Error::InvalidParameter {
-                name: "h_ratio",
-                value: self.h_ratio,
-                reason: "must be within (0.5, 8]",
-            });
-        }
-        Ok(())
+        within(
+            "particles_per_sigma",
+            self.particles_per_sigma,
+            4.0..=1e4,
+            "must be within [4, 1e4]",
+        )?;
+        within(
+            "h_ratio",
+            self.h_ratio,
+            0.5..=8.0,
+            "must be within [0.5, 8]",
+        )
     }
 
     /// Runs the interface and its two template runs in scalar `T`.

@@ -5,7 +5,7 @@
 use core::ops::ControlFlow;
 
 use crate::equations::{AcousticEquations, MediaAcoustics, Medium};
-use crate::error::{positive, Error, Result};
+use crate::error::{positive, within, Error, Result};
 use crate::kernel::CubicSpline;
 use crate::lattice::Region;
 use crate::neighbor::{CellList, PeriodicBox};
@@ -150,43 +150,37 @@ impl Refraction2d {
         ] {
             positive(name, v)?;
         }
-        for (name, v) in [("rho_ratio", self.rho_ratio), ("c_ratio", self.c_ratio)] {
-            if !(0.01..=100.0).contains(&v) {
-                return Err(Error::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "must be within [0.01, 100]",
-                });
-            }
-        }
-        if !(0.0..=80.0).contains(&self.angle_deg) {
-            return Err(Error::InvalidParameter {
-                name: "angle_deg",
-                value: self.angle_deg,
-                reason: "must be within [0, 80] degrees from the normal",
-            });
-        }
-        if !(6.0..=200.0).contains(&self.points_per_wavelength) {
-            return Err(Error::InvalidParameter {
-                name: "points_per_wavelength",
-                value: self.points_per_wavelength,
-                reason: "must be within [6, 200]",
-            });
-        }
-        if !(0.5..=10.0).contains(&self.sigma_wavelengths) {
-            return Err(Error::InvalidParameter {
-                name: "sigma_wavelengths",
-                value: self.sigma_wavelengths,
-                reason: "must be within [0.5, 10]",
-            });
-        }
-        if !(1.0..=4.0).contains(&self.h_ratio) {
-            return Err(Error::InvalidParameter {
-                name: "h_ratio",
-                value: self.h_ratio,
-                reason: "must be within [1, 4]",
-            });
-        }
+        within(
+            "rho_ratio",
+            self.rho_ratio,
+            0.01..=100.0,
+            "must be within [0.01, 100]",
+        )?;
+        within(
+            "c_ratio",
+            self.c_ratio,
+            0.01..=100.0,
+            "must be within [0.01, 100]",
+        )?;
+        within(
+            "angle_deg",
+            self.angle_deg,
+            0.0..=80.0,
+            "must be within [0, 80] degrees from the normal",
+        )?;
+        within(
+            "points_per_wavelength",
+            self.points_per_wavelength,
+            6.0..=200.0,
+            "must be within [6, 200]",
+        )?;
+        within(
+            "sigma_wavelengths",
+            self.sigma_wavelengths,
+            0.5..=10.0,
+            "must be within [0.5, 10]",
+        )?;
+        within("h_ratio", self.h_ratio, 1.0..=4.0, "must be within [1, 4]")?;
         self.medium2()?;
         Ok(())
     }
@@ -360,6 +354,7 @@ impl Refraction2d {
             let ky_critical = kx * (self.c_ratio * self.c_ratio - 1.0).sqrt();
             (ky1 - ky_critical).abs() < 2.0 / sigma
         };
+        let particles = field.len();
         Ok(RefractionOutcome {
             angle_measured_deg,
             angle_exact_deg: self.angle_exact_deg(),
@@ -376,7 +371,7 @@ impl Refraction2d {
             envelope,
             field,
             spacing: (dx, dy),
-            particles: field_len(nx, &rows_y),
+            particles,
             stats,
         })
     }
@@ -473,8 +468,4 @@ struct Geometry {
     kx: f64,
     sigma: f64,
     y0: f64,
-}
-
-fn field_len(nx: usize, rows: &[f64]) -> usize {
-    nx * rows.len()
 }

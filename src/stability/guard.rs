@@ -70,7 +70,8 @@ pub(crate) fn check_support<T: Real, const D: usize, B: crate::neighbor::Domain<
             return Err(Error::InvalidParameter {
                 name: "h",
                 value: h.as_f64(),
-                reason: "the kernel support is more than ten times as wide as the whole particle                          set: h (h/dx) too large for the spacing",
+                reason: "the kernel support is more than ten times as wide as the whole particle \
+                         set: h (h/dx) too large for the spacing",
             });
         }
     }
