@@ -43,9 +43,9 @@ use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
     permuted, spatial_order, AcousticEquations, AllPairs, CellList, CorrectedAcoustics,
-    CubicSpline, GradientStorage, LinearAcoustics, MediaAcoustics, Medium, MirrorWalls,
-    NeighborList, NeighborSearch, NoSource, Open, PairContext, PairEngine, PairList, Particles,
-    Pipe1d, PlaneWave, Region, Role, SimulationBuilder, Sponge, SpongeLayer, Trim, Wall,
+    CubicSpline, GradientStorage, LinearAcoustics, Linearisation, MediaAcoustics, Medium,
+    MirrorWalls, NeighborList, NeighborSearch, NoSource, Open, PairContext, PairEngine, PairList,
+    Particles, Pipe1d, PlaneWave, Region, Role, SimulationBuilder, Sponge, SpongeLayer, Trim, Wall,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -113,6 +113,9 @@ struct Args {
 enum Equations {
     /// The paper's linear acoustics.
     Linear,
+    /// Strictly linear acoustics (`Linearisation::Strict`: fixed particles, every
+    /// density factor `rho0`), the one-medium scheme `media` extends.
+    Strict,
     /// Linear acoustics with the kernel gradient correction.
     Kgc,
     /// Linear acoustics in a box of rigid mirror walls.
@@ -123,7 +126,7 @@ enum Equations {
     /// an equation from outside the crate, on the same engine.
     Damped,
     /// Two media (`MediaAcoustics`): a slower fluid of the same density in the upper
-    /// half along the first axis (the region tested per particle and rate).
+    /// half along the first axis (each particle's medium looked up by its index).
     Media,
 }
 
@@ -131,6 +134,7 @@ impl Equations {
     fn name(self) -> &'static str {
         match self {
             Equations::Linear => "linear",
+            Equations::Strict => "strict",
             Equations::Kgc => "kgc",
             Equations::Walls => "walls",
             Equations::Sponge => "sponge",
@@ -386,6 +390,10 @@ where
     };
     match kind {
         Equations::Linear => measure_with::<D, _, _>(search, name, kind, n, seconds, runs, linear),
+        Equations::Strict => {
+            let strict = linear.with_linearisation(Linearisation::Strict);
+            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, strict)
+        }
         Equations::Kgc => {
             let kgc = CorrectedAcoustics::new(1.0, 340.0).expect("valid equations");
             measure_with::<D, _, _>(search, name, kind, n, seconds, runs, kgc)

@@ -330,3 +330,54 @@ fn a_lattice_scene_of_the_background_density_carries_the_media() {
         assert_relative_eq!(b[i][0], d[i][0], max_relative = 1e-9, epsilon = 1e-12);
     }
 }
+
+/// The particles stay fixed (strictly linear acoustics), and they carry their medium:
+/// moved after the build (here by hand, across the interface), each keeps the medium
+/// of the region it started in.
+#[test]
+fn particles_stay_fixed_and_carry_their_medium() {
+    let water = Medium::new(1000.0, 1500.0).unwrap();
+    let eq = MediaAcoustics::<f64, 1>::new(Medium::new(1.2, 340.0).unwrap())
+        .with_region(Region::half_space([0.0], [1.0]).unwrap(), water)
+        .unwrap();
+    let dx = 0.01;
+    // The pressure field of `lattice`, at rest (a velocity of the air's scale would be a
+    // pressure 3600 times larger in the water).
+    let fields = lattice(&eq, 40, dx);
+    let n = fields.len();
+    let particles = Particles::new(
+        fields.x().to_vec(),
+        vec![[0.0]; n],
+        fields.drho().to_vec(),
+        fields.mass().to_vec(),
+        vec![Role::Fluid; n],
+    )
+    .unwrap();
+    let start: Vec<usize> = particles.x().iter().map(|x| eq.medium_at(x)).collect();
+    assert!(start.contains(&0) && start.contains(&1));
+    let mut sim = SimulationBuilder::new(particles, eq, NoSource, 1.3 * dx, 1e-7)
+        .build()
+        .unwrap();
+    let x0 = sim.particles().x().to_vec();
+    sim.run(1e-6).unwrap();
+    assert!(sim.particles().u().iter().any(|u| u[0] != 0.0));
+    assert_eq!(sim.particles().x(), &x0[..], "fixed particles do not move");
+    let shift = 0.1;
+    sim.with_particles_mut(|p| {
+        for x in p.fields_mut().x.iter_mut() {
+            x[0] += shift;
+        }
+    });
+    sim.run(2e-6).unwrap();
+    let mut crossed = 0;
+    for (i, x) in sim.particles().x().iter().enumerate() {
+        assert_eq!(sim.equations().medium_of(i, x), start[i], "particle {i}");
+        if sim.equations().medium_at(x) != start[i] {
+            crossed += 1;
+        }
+    }
+    assert_eq!(
+        crossed, 10,
+        "the shift moves 10 air particles into the water region"
+    );
+}

@@ -4,9 +4,11 @@
 
 use super::linear_acoustics::{divergence_pair, symmetric_gradient_pair};
 use super::AcousticEquations;
-use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState};
+use crate::engine::{Continuity, GeometryContext, Momentum, Pair, PairEquation, ParticleState};
 use crate::error::{positive, Error, Result};
+use crate::kernel::Kernel;
 use crate::lattice::Region;
+use crate::neighbor::Domain;
 use crate::particles::Particles;
 use crate::scalar::Real;
 
@@ -87,6 +89,14 @@ struct Factors<T> {
 /// medium and regions of others, each particle in the medium of the first region that
 /// holds it (the background outside every region).
 ///
+/// Particles carry their medium: the simulation's first geometry update
+/// ([`update_geometry`](AcousticEquations::update_geometry), at the build) gives each
+/// particle the medium of the region it starts in, by index, and the particle keeps it
+/// wherever it is later moved ([`Simulation::with_particles_mut`](crate::Simulation::with_particles_mut)
+/// included). Rates evaluated before any geometry update (for example by
+/// [`evaluate_rates`](crate::engine::evaluate_rates) on bare particles) take the
+/// medium at each particle's position.
+///
 /// The state a particle carries in its `drho` field is the pressure in units of the
 /// background's density, `q = p / c_ref^2` with `c_ref` the background's sound speed,
 /// so that [`pressure`](AcousticEquations::pressure) is `c_ref^2 q` for every particle
@@ -133,6 +143,9 @@ pub struct MediaAcoustics<T, const D: usize> {
     factors: Vec<Factors<T>>,
     /// Regions in order, each with its medium's index.
     regions: Vec<(Region<T, D>, usize)>,
+    /// Each particle's medium (an index into `media`, below [`MAX_MEDIA`]), set by the
+    /// first geometry update; empty before it.
+    medium_of: Vec<u8>,
 }
 
 impl<T: Real, const D: usize> MediaAcoustics<T, D> {
@@ -143,6 +156,7 @@ impl<T: Real, const D: usize> MediaAcoustics<T, D> {
             inv_rho_ref: T::one() / background.rho0,
             factors: Vec::new(),
             regions: Vec::new(),
+            medium_of: Vec::new(),
         };
         media.push(background);
         media
@@ -203,9 +217,20 @@ impl<T: Real, const D: usize> MediaAcoustics<T, D> {
         0
     }
 
+    /// The index into [`media`](Self::media) of the medium particle `index` carries:
+    /// the one it was given at the first geometry update, or, before it (or for an
+    /// index beyond the particles then), the medium at `x` (m).
     #[inline(always)]
-    fn factors_at(&self, x: &[T; D]) -> &Factors<T> {
-        &self.factors[self.medium_at(x)]
+    pub fn medium_of(&self, index: usize, x: &[T; D]) -> usize {
+        match self.medium_of.get(index) {
+            Some(&medium) => usize::from(medium),
+            None => self.medium_at(x),
+        }
+    }
+
+    #[inline(always)]
+    fn factors_of(&self, particle: &ParticleState<T, D>) -> &Factors<T> {
+        &self.factors[self.medium_of(particle.index, &particle.x)]
     }
 
     /// The state `q = p / c_ref^2` (kg/m^D) of a pressure `p` (Pa), for initial
@@ -257,7 +282,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Continuity> for MediaAcoustics<
 
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: T) -> T {
-        self.factors_at(&particle.x).stiffness * sum
+        self.factors_of(particle).stiffness * sum
     }
 }
 
@@ -293,7 +318,7 @@ impl<T: Real, const D: usize> PairEquation<T, D, Momentum> for MediaAcoustics<T,
 
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: [T; D]) -> [T; D] {
-        let mobility = self.factors_at(&particle.x).mobility;
+        let mobility = self.factors_of(particle).mobility;
         sum.map(|s| mobility * s)
     }
 }
@@ -303,6 +328,11 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for MediaAcoustics<T, D> {
     fn pressure(&self, q: T) -> T {
         let c = self.media[0].c0;
         c * c * q
+    }
+
+    /// Strictly linear: the particles stay where they are.
+    fn advects(&self) -> bool {
+        false
     }
 
     /// Refuses a particle inside regions of two different media: its medium would
@@ -327,5 +357,19 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for MediaAcoustics<T, D> {
             }
         }
         Ok(())
+    }
+
+    /// Gives every particle the medium at its position the first time it is called
+    /// for this number of particles; later calls keep each particle's medium, so that
+    /// it travels with the particle.
+    fn update_geometry<K: Kernel<T, D>, B: Domain<T, D>>(
+        &mut self,
+        context: &GeometryContext<'_, T, D, K, B>,
+    ) {
+        let x = context.particles.x();
+        if self.medium_of.len() != x.len() {
+            // Indices are below MAX_MEDIA = 64 (checked in `with_region`).
+            self.medium_of = x.iter().map(|x| self.medium_at(x) as u8).collect();
+        }
     }
 }
