@@ -150,6 +150,36 @@ const TARGETS: &[Target] = &[
         name: "stability",
         base: &["--out", "OUT"],
     },
+    Target {
+        name: "moving_source",
+        base: &[
+            "--ppw",
+            "40",
+            "--mach",
+            "0.2",
+            "--periods",
+            "6",
+            "--out",
+            "OUT",
+        ],
+    },
+    Target {
+        name: "moving_reflector",
+        base: &[
+            "--ppw",
+            "40",
+            "--mach",
+            "0.2",
+            "--periods",
+            "6",
+            "--out",
+            "OUT",
+        ],
+    },
+    Target {
+        name: "piston_1d",
+        base: &["--dx", "0.05", "--out", "OUT"],
+    },
 ];
 
 /// Values every flag must refuse at once.

@@ -24,7 +24,9 @@
 //! in the crate or outside it ([`PairEquation`] shows a user-defined equation).
 //!
 //! Boundaries wrap the equations: [`MirrorWalls`] (rigid or soft plane [`Wall`]s by
-//! mirror images, no ghost particles) and [`Sponge`] (absorbing [`SpongeLayer`]s).
+//! mirror images, no ghost particles; at rest, as pistons or as moving mirrors,
+//! [`WallMotion`]) and [`Sponge`] (absorbing [`SpongeLayer`]s). [`MovingMonopole`] is a
+//! source moving through the medium; [`fit_tone`] measures a probe signal's frequency.
 //! [`Probes`] sample the pressure at arbitrary points; [`GaussianPulse`] and
 //! [`SplitSource`] set up pulses and several driven regions; the 1D validation scenes
 //! ([`scene::PulseReflection1d`], [`scene::StandingWave1d`], [`scene::Interference1d`])
@@ -81,12 +83,13 @@ pub mod scene;
 pub mod simulation;
 pub mod source;
 pub mod stability;
+pub mod tone_fit;
 pub mod trim;
 #[cfg(feature = "vtk")]
 pub mod vtk;
 
 pub use analytic::PipeSolution;
-pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind};
+pub use boundary::{MirrorWalls, Sponge, SpongeLayer, Wall, WallKind, WallMotion};
 pub use engine::{
     evaluate_rates, Continuity, GeometryContext, ImagePartners, Momentum, Pair, PairContext,
     PairEngine, PairEquation, ParticleState, RowContext,
@@ -117,10 +120,11 @@ pub use simulation::{
     DEFAULT_MAX_STEPS,
 };
 pub use source::{
-    CylindricalWave, GaussianPulse, NoSource, PlaneWave, RampedTone, Source, SphericalWave,
-    SplitSource,
+    CylindricalWave, GaussianPulse, MovingMonopole, NoSource, PlaneWave, RampedTone, Source,
+    SourcePath, SphericalWave, SplitSource,
 };
 pub use stability::{GrowthBudget, StabilityCheck, StabilityLimit, Warning};
+pub use tone_fit::{fit_tone, ToneFit};
 pub use trim::Trim;
 
 #[cfg(doctest)]

@@ -268,6 +268,26 @@ where
         }
     }
 
+    /// Each fluid particle's distance (m) to its nearest neighbour (infinite for a
+    /// driven particle or one without neighbours).
+    fn nearest_distances(&self) -> Vec<f64> {
+        let x = self.particles.x();
+        let role = self.particles.role();
+        (0..x.len())
+            .map(|i| {
+                if role[i] != Role::Fluid {
+                    return f64::INFINITY;
+                }
+                self.neighbors
+                    .neighbors(i)
+                    .iter()
+                    .map(|&j| norm_squared(&self.domain.xij(&x[i], &x[j as usize])).as_f64())
+                    .fold(f64::INFINITY, f64::min)
+                    .sqrt()
+            })
+            .collect()
+    }
+
     /// The squared displacement since the last build beyond which the list is rebuilt:
     /// `(skin / 2)^2`.
     fn rebuild_limit(&self) -> T {
@@ -311,6 +331,7 @@ where
     }
 
     fn drive(&mut self, t: T) {
+        self.equations.set_time(Some(t));
         Self::drive_some(
             &mut self.particles,
             &self.source,
@@ -322,6 +343,7 @@ where
     }
 
     fn drive_interacting(&mut self, t: T) {
+        self.equations.set_time(Some(t));
         Self::drive_some(
             &mut self.particles,
             &self.source,
@@ -447,6 +469,9 @@ pub struct Simulation<
     /// What the build found unreliable in the scene itself (the scalar's resolution of
     /// the coordinates).
     build_warnings: Vec<crate::stability::Warning>,
+    /// Each fluid particle's nearest-neighbour distance (m) at the build, for the
+    /// disorder of moving particles ([`Simulation::disorder`]); empty for fixed ones.
+    nearest_at_build: Vec<f64>,
 }
 
 /// A [`Simulation`] of a lattice scene ([`LatticeScene::builder`](crate::LatticeScene::builder),
@@ -828,6 +853,8 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             system.h,
             support,
         )?;
+        // The estimate linearises about rest: no forcing, walls where they are.
+        system.equations.set_time(None);
         let (dt, limit) = choose_dt(
             &mut system,
             &self.integrator,
@@ -841,6 +868,11 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         let build_warnings =
             crate::stability::resolution::coordinate_warnings(system.particles.x(), system.h);
         system.drive(self.settings.t0);
+        let nearest_at_build = if system.equations.advects() {
+            system.nearest_distances()
+        } else {
+            Vec::new()
+        };
         Ok(Simulation {
             system,
             integrator: self.integrator,
@@ -859,6 +891,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             limit,
             growth,
             build_warnings,
+            nearest_at_build,
         })
     }
 }
@@ -873,6 +906,60 @@ where
     S: Source<T, D>,
     B: Domain<T, D>,
 {
+    /// What makes the answer on the current particles unreliable without making it
+    /// invalid: the scalar's resolution of the coordinates
+    /// ([`Warning::CoarseCoordinates`](crate::stability::Warning::CoarseCoordinates)),
+    /// and what the equations see after their latest geometry update
+    /// ([`AcousticEquations::warnings`]): for example
+    /// [`Warning::Disordered`](crate::stability::Warning::Disordered) for the
+    /// adjoint corrected operators off a lattice; and for moving particles
+    /// [`Warning::Displaced`](crate::stability::Warning::Displaced) when their
+    /// [`disorder`](Self::disorder) is above
+    /// [`MAX_MOVED_DISORDER`](crate::stability::resolution::MAX_MOVED_DISORDER) (any
+    /// scene whose equations advect, the paper's pipe included). Empty for the standard
+    /// equations on fixed particles.
+    pub fn warnings(&self) -> Vec<crate::stability::Warning> {
+        let mut warnings = self.build_warnings.clone();
+        warnings.extend(self.system.equations.warnings());
+        if !self.nearest_at_build.is_empty() {
+            let disorder = self.disorder();
+            if disorder > crate::stability::resolution::MAX_MOVED_DISORDER {
+                warnings.push(crate::stability::Warning::Displaced {
+                    disorder,
+                    threshold: crate::stability::resolution::MAX_MOVED_DISORDER,
+                });
+            }
+        }
+        warnings
+    }
+
+    /// How far moving particles have left the arrangement they started in: the
+    /// largest relative change since the build of a fluid particle's distance to its
+    /// nearest neighbour, `max |r_nn / r_nn(build) - 1|`. A sound wave changes it by the
+    /// acoustic strain (`|drho| / rho0`, 1e-5 to 1e-3 at acoustic amplitudes); particles
+    /// that pair up, open gaps or cross a boundary change it by far more, and SPH's
+    /// kernel sums lose accuracy with it. 0 for fixed particles, which never leave
+    /// their lattice. Above
+    /// [`MAX_MOVED_DISORDER`](crate::stability::resolution::MAX_MOVED_DISORDER),
+    /// [`warnings`](Self::warnings) reports
+    /// [`Warning::Displaced`](crate::stability::Warning::Displaced). Costs one pass over
+    /// the neighbour list per call.
+    pub fn disorder(&self) -> f64 {
+        self.system
+            .nearest_distances()
+            .iter()
+            .zip(&self.nearest_at_build)
+            .filter(|(_, r0)| r0.is_finite() && **r0 > 0.0)
+            .fold(0.0f64, |worst, (r, r0)| {
+                if r.is_finite() {
+                    worst.max((r / r0 - 1.0).abs())
+                } else {
+                    // Alone: no neighbour left in the list's reach.
+                    worst.max(1.0)
+                }
+            })
+    }
+
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {
         self.advance(t_end, |_| ControlFlow::Continue(()), false)
@@ -1018,6 +1105,7 @@ where
     /// uses [`BUILD_ITERATIONS`](crate::stability::BUILD_ITERATIONS)): the largest Ritz
     /// value, a lower bound that converges from below. Fields are left unchanged.
     pub fn estimate_max_frequency(&mut self, iterations: usize) -> f64 {
+        self.system.equations.set_time(None);
         crate::stability::operator_max_frequency(&mut self.system, iterations)
     }
 
@@ -1130,19 +1218,6 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
     /// The equations.
     pub fn equations(&self) -> &E {
         &self.system.equations
-    }
-
-    /// What makes the answer on the current particles unreliable without making it
-    /// invalid: the scalar's resolution of the coordinates
-    /// ([`Warning::CoarseCoordinates`](crate::stability::Warning::CoarseCoordinates)),
-    /// and what the equations see after their latest geometry update
-    /// ([`AcousticEquations::warnings`]): for example
-    /// [`Warning::Disordered`](crate::stability::Warning::Disordered) for the
-    /// adjoint corrected operators off a lattice. Empty for the standard equations.
-    pub fn warnings(&self) -> Vec<crate::stability::Warning> {
-        let mut warnings = self.build_warnings.clone();
-        warnings.extend(self.system.equations.warnings());
-        warnings
     }
 
     /// The source.

@@ -1,6 +1,6 @@
 //! Plane walls by mirror images, as a wrapper around pairwise equations.
 
-use super::wall::Wall;
+use super::wall::{Wall, WallMotion};
 use crate::engine::{
     Continuity, GeometryContext, ImagePartners, Momentum, Pair, PairEquation, ParticleState,
     RowContext,
@@ -65,6 +65,12 @@ pub struct MirrorWalls<E, T, const D: usize> {
     inner: E,
     walls: Vec<Wall<T, D>>,
     corners: Vec<Vec<usize>>,
+    /// Whether some wall moves: then particles behind a wall are masked out.
+    moving: bool,
+    /// Whether particles crossing a moving wall fade ([`Wall::weight`]): when the
+    /// particles are fixed and the wall moves through them. Moving particles follow
+    /// the wall and count fully on its fluid side.
+    fade: bool,
 }
 
 /// Whether two unit normals are perpendicular (to round-off).
@@ -98,14 +104,44 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
     /// Walls with perpendicular normals meet at corners (the edges and corners of a
     /// box): for every such set, each particle near all of its walls also gets the
     /// images across all of them (the image of the image; in 3D also the image of that).
-    pub fn new(inner: E, walls: Vec<Wall<T, D>>) -> Self {
+    pub fn new(inner: E, walls: Vec<Wall<T, D>>) -> Self
+    where
+        E: AcousticEquations<T, D>,
+    {
         let mut corners = Vec::new();
         corner_sets(&walls, &mut Vec::new(), &mut corners);
+        let moving = walls.iter().any(Wall::is_moving);
+        let fade = moving && !inner.advects();
         Self {
             inner,
             walls,
             corners,
+            moving,
+            fade,
         }
+    }
+
+    /// The weight (0 to 1) of a particle at `x` (m) in the fluid: the product of the
+    /// moving walls' [`Wall::weight`]s, 1 with every wall at rest. A particle of weight
+    /// 0 is outside the fluid: it takes part in no pair (the inner equations see it
+    /// with no mass) and does not change (zero rates); one of weight `w` counts with
+    /// `w` of its mass, as its image does.
+    #[inline(always)]
+    fn weight(&self, x: &[T; D]) -> T {
+        if !self.moving {
+            return T::one();
+        }
+        self.walls.iter().fold(T::one(), |w, wall| {
+            if !wall.is_moving() {
+                w
+            } else if self.fade {
+                w * wall.weight(x)
+            } else if wall.signed_distance(x) < T::zero() {
+                T::zero()
+            } else {
+                w
+            }
+        })
     }
 
     /// The sets of pairwise perpendicular walls whose combined images are added
@@ -152,6 +188,7 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
         let walls = WallImages {
             walls: &self.walls,
             corners: &self.corners,
+            fade: self.fade,
         };
         walls.visit(
             i,
@@ -165,20 +202,21 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
                     return;
                 }
                 let grad = kernel.gradient(xij, rij_squared.sqrt(), h);
+                let mass_j = mass[j] * self.weight(&x[j]);
                 let image = PairEquation::<T, D, R>::image_values(
                     &self.inner,
                     &ParticleState {
                         x: x_image,
                         u: u_image,
                         drho: drho_image,
-                        mass: mass[j],
+                        mass: mass_j,
                         index: j,
                     },
                     &ParticleState {
                         x: x[j],
                         u: u[j],
                         drho: drho[j],
-                        mass: mass[j],
+                        mass: mass_j,
                         index: j,
                     },
                     reflect,
@@ -204,9 +242,22 @@ impl<E, T: Real, const D: usize> MirrorWalls<E, T, D> {
 struct WallImages<'a, T, const D: usize> {
     walls: &'a [Wall<T, D>],
     corners: &'a [Vec<usize>],
+    /// Whether moving walls' crossing particles fade ([`MirrorWalls`]' `fade`).
+    fade: bool,
 }
 
 impl<T: Real, const D: usize> WallImages<'_, T, D> {
+    /// The signed distance (m) from which `wall`'s particles count: half a spacing
+    /// behind a moving wall whose crossing particles fade, the plane otherwise.
+    #[inline(always)]
+    fn depth(&self, wall: &Wall<T, D>) -> T {
+        if self.fade {
+            wall.fade_depth()
+        } else {
+            T::zero()
+        }
+    }
+
     /// Calls `image(j, x_image, u_image, drho_image, reflect)` for the image of `i` and
     /// of every neighbour of `i` across each wall within `support` of `i`, and across each
     /// corner set `i` is near (images beyond the support included: the caller tests the
@@ -223,23 +274,32 @@ impl<T: Real, const D: usize> WallImages<'_, T, D> {
         let (x, u, drho) = (particles.x(), particles.u(), particles.drho());
         let row = neighbors.neighbors(i);
         for wall in self.walls {
+            // A moving wall's particles count from half a spacing behind it.
+            let behind = self.depth(wall);
             let di = wall.signed_distance(&x[i]);
-            if di < T::zero() || di >= support {
+            if di < behind || di >= support {
                 continue;
             }
             for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
-                if wall.signed_distance(&x[j]) < T::zero() {
+                // Weight 0 (at or beyond `behind` for a moving wall): no image.
+                let dj = wall.signed_distance(&x[j]);
+                let outside = if self.fade && wall.is_moving() {
+                    dj <= behind
+                } else {
+                    dj < behind
+                };
+                if outside {
                     continue;
                 }
                 let (u_image, drho_image) = wall.image_state(&u[j], drho[j]);
-                let reflect = |v: [T; D]| wall.image_state(&v, T::zero()).0;
+                let reflect = |v: [T; D]| wall.reflect(&v);
                 image(j, wall.image_point(&x[j]), u_image, drho_image, &reflect);
             }
         }
         for corner in self.corners {
             let near = corner.iter().all(|&w| {
                 let d = self.walls[w].signed_distance(&x[i]);
-                d >= T::zero() && d < support
+                d >= self.depth(&self.walls[w]) && d < support
             });
             if !near {
                 continue;
@@ -247,7 +307,7 @@ impl<T: Real, const D: usize> WallImages<'_, T, D> {
             for j in core::iter::once(i).chain(row.iter().map(|&j| j as usize)) {
                 let inside = corner
                     .iter()
-                    .all(|&w| self.walls[w].signed_distance(&x[j]) >= T::zero());
+                    .all(|&w| self.walls[w].signed_distance(&x[j]) >= self.depth(&self.walls[w]));
                 if !inside {
                     continue;
                 }
@@ -259,7 +319,7 @@ impl<T: Real, const D: usize> WallImages<'_, T, D> {
                 }
                 let reflect = |mut v: [T; D]| {
                     for &w in corner {
-                        v = self.walls[w].image_state(&v, T::zero()).0;
+                        v = self.walls[w].reflect(&v);
                     }
                     v
                 };
@@ -286,7 +346,7 @@ impl<T: Real, const D: usize> ImagePartners<T, D> for WallImages<'_, T, D> {
 
 /// Forwards one rate to the inner equations, adding the image terms.
 macro_rules! walls_rate {
-    ($rate:ty, $value:ty) => {
+    ($rate:ty, $value:ty, $zero:expr) => {
         impl<E, T, const D: usize> PairEquation<T, D, $rate> for MirrorWalls<E, T, D>
         where
             T: Real,
@@ -298,6 +358,13 @@ macro_rules! walls_rate {
 
             #[inline(always)]
             fn initialize(&self, particle: &ParticleState<T, D>) -> Self::Values {
+                if self.moving {
+                    let weighted = ParticleState {
+                        mass: particle.mass * self.weight(&particle.x),
+                        ..*particle
+                    };
+                    return PairEquation::<T, D, $rate>::initialize(&self.inner, &weighted);
+                }
                 PairEquation::<T, D, $rate>::initialize(&self.inner, particle)
             }
 
@@ -320,6 +387,9 @@ macro_rules! walls_rate {
 
             #[inline(always)]
             fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> $value {
+                if self.moving && self.weight(&particle.x) == T::zero() {
+                    return $zero;
+                }
                 PairEquation::<T, D, $rate>::finish(&self.inner, particle, sum)
             }
 
@@ -352,8 +422,8 @@ macro_rules! walls_rate {
     };
 }
 
-walls_rate!(Continuity, T);
-walls_rate!(Momentum, [T; D]);
+walls_rate!(Continuity, T, T::zero());
+walls_rate!(Momentum, [T; D], [T::zero(); D]);
 
 impl<E, T, const D: usize> AcousticEquations<T, D> for MirrorWalls<E, T, D>
 where
@@ -377,6 +447,7 @@ where
         let walls = WallImages {
             walls: &self.walls,
             corners: &self.corners,
+            fade: self.fade,
         };
         let with_images = GeometryContext {
             kernel: context.kernel,
@@ -393,6 +464,20 @@ where
         self.inner.warnings()
     }
 
+    fn keeps_geometry(&self) -> bool {
+        self.inner.keeps_geometry()
+    }
+
+    /// Moves the walls to where their motion has them at `t` (s); `None` leaves them.
+    fn set_time(&mut self, t: Option<T>) {
+        if let Some(t) = t {
+            for wall in &mut self.walls {
+                wall.at_time(t);
+            }
+        }
+        self.inner.set_time(t);
+    }
+
     /// Images are placed in open space: a periodic box is refused when there are walls.
     fn supports_periodic(&self) -> bool {
         self.walls.is_empty() && self.inner.supports_periodic()
@@ -400,8 +485,32 @@ where
 
     /// No fluid particle within `support` of two walls that are not perpendicular (a
     /// thin gap or an oblique corner, where the mirror images, corner images included,
-    /// do not complete the support); then the inner equations' checks.
+    /// do not complete the support), at the walls' positions at the build; moving walls
+    /// only over inner equations that keep no per-particle geometry (it would be that
+    /// of the build's wall positions), and a translating wall (a moving mirror) only
+    /// over fixed particles, which it passes (it does not push moving ones); then the
+    /// inner equations' checks.
     fn check_scene(&self, particles: &Particles<T, D>, support: T, dt: T) -> Result<()> {
+        if self.moving && self.inner.keeps_geometry() {
+            return Err(Error::InvalidParameter {
+                name: "wall motion",
+                value: 0.0,
+                reason: "moving walls need equations without per-particle geometry: the \
+                         corrected operators' matrices would stay those of the build",
+            });
+        }
+        let translating = self
+            .walls
+            .iter()
+            .any(|w| matches!(w.motion(), WallMotion::Translating { .. }));
+        if translating && self.inner.advects() {
+            return Err(Error::InvalidParameter {
+                name: "wall motion",
+                value: 0.0,
+                reason: "a translating wall is a moving mirror over fixed particles; moving \
+                         particles need a piston, which pushes them",
+            });
+        }
         if self.walls.len() >= 2 {
             let (x, role) = (particles.x(), particles.role());
             for (i, xi) in x.iter().enumerate() {
@@ -411,7 +520,10 @@ where
                 let near: Vec<&Wall<T, D>> = self
                     .walls
                     .iter()
-                    .filter(|w| w.signed_distance(xi) < support)
+                    .filter(|w| {
+                        let d = w.signed_distance(xi);
+                        d < support && (!w.is_moving() || d >= w.fade_depth())
+                    })
                     .collect();
                 // Perpendicular walls meet at corners, whose images are added; any
                 // other pair (a thin gap, an oblique corner) would need more.

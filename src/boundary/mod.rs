@@ -19,4 +19,4 @@ mod wall;
 
 pub use mirror_walls::MirrorWalls;
 pub use sponge::{Sponge, SpongeLayer};
-pub use wall::{Wall, WallKind};
+pub use wall::{Wall, WallKind, WallMotion};

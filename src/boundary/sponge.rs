@@ -1,6 +1,6 @@
 //! Absorbing sponge layers: damping of `drho` and `u` rising smoothly into a layer.
 
-use crate::engine::{Continuity, Momentum, Pair, PairEquation, ParticleState, RowContext};
+use crate::engine::{Continuity, Momentum, PairEquation, ParticleState};
 use crate::equations::AcousticEquations;
 use crate::error::{finite, positive, Result};
 use crate::kernel::Kernel;
@@ -171,70 +171,13 @@ impl<E, T: Real, const D: usize> Sponge<E, T, D> {
     }
 }
 
-/// Forwards one rate's initialize, pair and image terms to the inner equations; only
-/// `finish` differs.
-macro_rules! forward_to_inner {
-    ($rate:ty) => {
-        type Values = <E as PairEquation<T, D, $rate>>::Values;
-        type Sum = <E as PairEquation<T, D, $rate>>::Sum;
-
-        #[inline(always)]
-        fn initialize(&self, particle: &ParticleState<T, D>) -> Self::Values {
-            PairEquation::<T, D, $rate>::initialize(&self.inner, particle)
-        }
-
-        #[inline(always)]
-        fn empty_sum(&self) -> Self::Sum {
-            PairEquation::<T, D, $rate>::empty_sum(&self.inner)
-        }
-
-        #[inline(always)]
-        fn pair(
-            &self,
-            pair: &Pair<T, D>,
-            a: &Self::Values,
-            b: &Self::Values,
-            sum_i: &mut Self::Sum,
-            sum_j: &mut Self::Sum,
-        ) {
-            PairEquation::<T, D, $rate>::pair(&self.inner, pair, a, b, sum_i, sum_j)
-        }
-
-        #[inline(always)]
-        fn has_images(&self) -> bool {
-            PairEquation::<T, D, $rate>::has_images(&self.inner)
-        }
-
-        #[inline(always)]
-        fn image_values(
-            &self,
-            image: &ParticleState<T, D>,
-            original: &ParticleState<T, D>,
-            reflect: &dyn Fn([T; D]) -> [T; D],
-        ) -> Self::Values {
-            PairEquation::<T, D, $rate>::image_values(&self.inner, image, original, reflect)
-        }
-
-        #[inline(always)]
-        fn add_images<K: Kernel<T, D>>(
-            &self,
-            context: &RowContext<'_, T, D, K>,
-            i: usize,
-            values: &Self::Values,
-            sum: &mut Self::Sum,
-        ) -> u64 {
-            PairEquation::<T, D, $rate>::add_images(&self.inner, context, i, values, sum)
-        }
-    };
-}
-
 impl<E, T, const D: usize> PairEquation<T, D, Continuity> for Sponge<E, T, D>
 where
     T: Real,
     E: AcousticEquations<T, D>,
 {
     type Rate = T;
-    forward_to_inner!(Continuity);
+    crate::engine::forward_to_inner!(Continuity);
 
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> T {
@@ -252,7 +195,7 @@ where
     E: AcousticEquations<T, D>,
 {
     type Rate = [T; D];
-    forward_to_inner!(Momentum);
+    crate::engine::forward_to_inner!(Momentum);
 
     #[inline(always)]
     fn finish(&self, particle: &ParticleState<T, D>, sum: Self::Sum) -> [T; D] {
@@ -295,6 +238,15 @@ where
 
     fn warnings(&self) -> Vec<crate::stability::Warning> {
         self.inner.warnings()
+    }
+
+    /// Forwards the time to the inner equations (the layers do not change with it).
+    fn set_time(&mut self, t: Option<T>) {
+        self.inner.set_time(t);
+    }
+
+    fn keeps_geometry(&self) -> bool {
+        self.inner.keeps_geometry()
     }
 
     /// `sigma_max dt <= 1` for every layer (the explicit damping's limit); then the

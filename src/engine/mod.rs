@@ -27,12 +27,14 @@
 //! own state only; what needs sums over neighbours (a correction matrix, a Shepard
 //! sum) is accumulated in the row's `Sum` and used in `finish`.
 
+mod forward;
 mod geometry;
 mod gradients;
 mod pair_engine;
 mod pair_equation;
 mod scatter;
 
+pub(crate) use forward::forward_to_inner;
 pub use geometry::{GeometryContext, ImagePartners};
 pub use pair_engine::{evaluate_rates, flush_threshold, PairContext, PairEngine};
 pub use pair_equation::{Continuity, Momentum, Pair, PairEquation, ParticleState, RowContext};

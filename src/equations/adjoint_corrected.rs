@@ -267,6 +267,11 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for AdjointCorrectedAcoust
         AcousticEquations::<T, D>::advects(&self.base)
     }
 
+    /// The correction matrices.
+    fn keeps_geometry(&self) -> bool {
+        true
+    }
+
     /// Sums every particle's `M_i` over its neighbours and images and inverts it (one
     /// pass over the full neighbour list).
     fn update_geometry<K: Kernel<T, D>, B: Domain<T, D>>(

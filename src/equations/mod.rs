@@ -106,6 +106,25 @@ pub trait AcousticEquations<T: Real, const D: usize>:
         let _ = context;
     }
 
+    /// Whether [`update_geometry`](Self::update_geometry) keeps something per particle
+    /// (the correction matrices of [`AdjointCorrectedAcoustics`]): such equations see
+    /// the geometry of their latest update only, so moving walls, whose images change
+    /// between updates, are refused over them. The default keeps nothing.
+    fn keeps_geometry(&self) -> bool {
+        false
+    }
+
+    /// Tells time-dependent equations (a moving wall, a moving source) when the next
+    /// rates are for: `Some(t)` (s) before every rate evaluation of a run, `None`
+    /// before a linearisation about rest (the builder's stability estimate and
+    /// [`Simulation::estimate_max_frequency`](crate::Simulation::estimate_max_frequency)),
+    /// where forcing terms must vanish and moving boundaries stay where they were last
+    /// put. Equations start in the `None` state. The default has nothing that depends
+    /// on time.
+    fn set_time(&mut self, t: Option<T>) {
+        let _ = t;
+    }
+
     /// What makes these equations' answer on the current particles unreliable without
     /// making it invalid, from the latest geometry update
     /// ([`Simulation::warnings`](crate::Simulation::warnings)); the default has none.

@@ -32,7 +32,7 @@ pub trait WallSet<T: Real, const D: usize> {
     /// These walls and one more.
     fn with(self, wall: Wall<T, D>) -> Walls<T, D>;
     /// Wraps `inner` in the walls ([`NoWalls`]: `inner` itself).
-    fn wrap<E>(self, inner: E) -> Self::Equations<E>;
+    fn wrap<E: AcousticEquations<T, D>>(self, inner: E) -> Self::Equations<E>;
 }
 
 /// A scene without walls: its equations are the plain ones.
@@ -51,7 +51,7 @@ impl<T: Real, const D: usize> WallSet<T, D> for NoWalls {
     fn with(self, wall: Wall<T, D>) -> Walls<T, D> {
         Walls(vec![wall])
     }
-    fn wrap<E>(self, inner: E) -> E {
+    fn wrap<E: AcousticEquations<T, D>>(self, inner: E) -> E {
         inner
     }
 }
@@ -65,7 +65,7 @@ impl<T: Real, const D: usize> WallSet<T, D> for Walls<T, D> {
         self.0.push(wall);
         self
     }
-    fn wrap<E>(self, inner: E) -> MirrorWalls<E, T, D> {
+    fn wrap<E: AcousticEquations<T, D>>(self, inner: E) -> MirrorWalls<E, T, D> {
         MirrorWalls::new(inner, self.0)
     }
 }
@@ -297,7 +297,8 @@ impl<T: Real, const D: usize, W, A, B> LatticeScene<T, D, W, A, B> {
     }
 
     /// The scene with `wall` too: a rigid or soft plane through [`MirrorWalls`]; lattice
-    /// points behind it are left out.
+    /// points behind it are left out if it is at rest, and kept (outside the fluid until
+    /// it uncovers them) if it moves ([`WallMotion`](crate::WallMotion)).
     pub fn wall(self, wall: Wall<T, D>) -> LatticeScene<T, D, Walls<T, D>, A, B>
     where
         T: Real,
@@ -508,7 +509,8 @@ where
                             clearance,
                         });
                     }
-                    behind |= d < 0.0;
+                    // Behind a moving wall a point stays: the wall may uncover it.
+                    behind |= d < 0.0 && !wall.is_moving();
                 }
             }
             if keep && !behind {

@@ -43,6 +43,24 @@ pub use wall_reflection_2d::{
     MAX_GROUP_TURN_DEG, WALL_REFLECTION_MAX_PARTICLES,
 };
 
+mod tone_line;
+
+mod moving_source_1d;
+/// A tone from a source moving along a 1D line: the Doppler shift ahead and behind.
+pub use moving_source_1d::{MovingSource1d, MovingSourceOutcome};
+
+mod moving_source_2d;
+/// A tone from a source moving through a 2D fluid: the Doppler shift on its path.
+pub use moving_source_2d::MovingSource2d;
+
+mod piston_1d;
+/// A vibrating piston at the end of a 1D pipe.
+pub use piston_1d::{Piston1d, PistonOutcome};
+
+mod moving_reflector_1d;
+/// A tone reflected by a wall moving at constant speed in 1D: the Doppler shift.
+pub use moving_reflector_1d::{MovingReflector1d, MovingReflectorOutcome};
+
 mod plane_wave_2d;
 
 pub use plane_wave_2d::{PlaneWave2d, PlaneWave2dOutcome};

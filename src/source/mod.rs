@@ -12,15 +12,20 @@
 //! | [`RampedTone`] | not a source itself: the tone switched on smoothly that the two below radiate |
 //! | [`SphericalWave`], [`CylindricalWave`] | the exact outgoing wave of a pulsating sphere or line, imposed on a driven core |
 //! | [`SplitSource`] | different sources in different regions |
+//!
+//! A source that is not a driven region but a term of the equations lives here too:
+//! [`MovingMonopole`] injects mass around a point moving through the medium.
 
 mod cylindrical_wave;
 mod gaussian_pulse;
+mod moving_monopole;
 mod ramped_tone;
 mod spherical_wave;
 mod split_source;
 
 pub use cylindrical_wave::CylindricalWave;
 pub use gaussian_pulse::GaussianPulse;
+pub use moving_monopole::{MovingMonopole, SourcePath};
 pub use ramped_tone::RampedTone;
 pub use spherical_wave::SphericalWave;
 pub use split_source::SplitSource;

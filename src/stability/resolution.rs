@@ -37,6 +37,14 @@ pub const MAX_DISORDER: f64 = 1e-3;
 /// with dx 1 cm and h/dx 1.3 has 0.09 (reported 29% off `f64`); at the origin, 2e-6.
 pub const MAX_COORDINATE_ROUNDING: f64 = 1e-3;
 
+/// The largest [`Simulation::disorder`](crate::Simulation::disorder) of moving particles
+/// (the relative change of a nearest-neighbour distance) before [`Warning::Displaced`]:
+/// half the distance, where particles have paired up. In `piston_1d` it is 0.35 where
+/// the radiated amplitude is still within 5e-4 of the linear result (displacement
+/// 0.03 dx) and 0.96 where it is 4% off (0.05 dx; `docs/validation.md`, "Moving
+/// sources and boundaries").
+pub const MAX_MOVED_DISORDER: f64 = 0.5;
+
 /// [`Warning::CoarseCoordinates`] for particles at `x` (m) with smoothing length `h`
 /// (m), when the scalar's round-off exceeds [`MAX_COORDINATE_ROUNDING`].
 pub fn coordinate_warnings<T: crate::scalar::Real, const D: usize>(
@@ -105,6 +113,15 @@ pub enum Warning {
         /// The threshold.
         threshold: f64,
     },
+    /// Moving particles have left their arrangement ([`MAX_MOVED_DISORDER`]; see
+    /// [`Simulation::disorder`](crate::Simulation::disorder)): they have paired up,
+    /// opened gaps or crossed a boundary.
+    Displaced {
+        /// The largest relative change of a nearest-neighbour distance since the build.
+        disorder: f64,
+        /// The threshold.
+        threshold: f64,
+    },
     /// The scalar resolves the coordinates too coarsely for the spacing
     /// ([`MAX_COORDINATE_ROUNDING`]): `f32` far from the origin.
     CoarseCoordinates {
@@ -146,6 +163,16 @@ impl core::fmt::Display for Warning {
                 "disordered particles: zeroth-moment error {disorder:.3e}, above \
                  {threshold:.1e}: the adjoint corrected operators lose their accuracy off \
                  a lattice (use standard SPH, or particles on a lattice)"
+            ),
+            Warning::Displaced {
+                disorder,
+                threshold,
+            } => write!(
+                f,
+                "displaced particles: a nearest-neighbour distance changed by {disorder:.3e} \
+                 of itself, above {threshold}: the moving particles have paired up, opened \
+                 gaps or crossed a boundary, and the kernel sums have lost accuracy (use \
+                 fixed particles, a smaller amplitude or a shorter run)"
             ),
             Warning::CoarseCoordinates {
                 rounding,
