@@ -119,44 +119,110 @@ pub struct MovingSourceOutcome {
     pub steps: u64,
 }
 
+/// The checks the moving-source scenes share: `positives` finite and > 0, `mach` in
+/// `[0, 1)`, at least `min_ahead` particles in the wavelength ahead, and `periods` in
+/// `[6, max_periods]`.
+pub(super) fn check_source(
+    positives: &[(&'static str, f64)],
+    mach: f64,
+    ppw: f64,
+    min_ahead: f64,
+    periods: f64,
+    max_periods: f64,
+) -> Result<()> {
+    for &(name, v) in positives {
+        positive(name, v)?;
+    }
+    if !(0.0..1.0).contains(&mach) {
+        return Err(Error::InvalidParameter {
+            name: "mach",
+            value: mach,
+            reason: "must be in [0, 1): linear acoustics does not hold for a source at or \
+                     above the speed of sound",
+        });
+    }
+    if ppw * (1.0 - mach) < min_ahead {
+        return Err(Error::InvalidParameter {
+            name: "ppw",
+            value: ppw,
+            reason: "too few particles in the wavelength ahead, lambda (1 - M): 10 in 1D, \
+                     8 in 2D",
+        });
+    }
+    if !(6.0..=max_periods).contains(&periods) {
+        return Err(Error::InvalidParameter {
+            name: "periods",
+            value: periods,
+            reason: "must be at least 6 (and at most 1e4 in 1D, 1e3 in 2D)",
+        });
+    }
+    Ok(())
+}
+
+impl MovingSourceOutcome {
+    /// The fits of a recording at the probes `(ahead, behind)` (m), each from when the
+    /// switch-on has passed it (`settle` s after the front) to `t_end` (s), for a tone
+    /// `f` (Hz) from a source at Mach `m` in sound speed `c0`, with the scheme's
+    /// `predicted` frequencies and the exact amplitude ratio.
+    pub(super) fn measure(
+        recording: Recording,
+        (x_ahead, x_behind): (f64, f64),
+        (settle, t_end): (f64, f64),
+        (f, m, c0): (f64, f64, f64),
+        (f_ahead_predicted, f_behind_predicted): (f64, f64),
+        amplitude_ratio_exact: f64,
+    ) -> Result<Self> {
+        let f_ahead_exact = f / (1.0 - m);
+        let f_behind_exact = f / (1.0 + m);
+        let window_ahead = (x_ahead.abs() / c0 + settle, t_end);
+        let window_behind = (x_behind.abs() / c0 + settle, t_end);
+        // Each probe's frequency searched over a factor of 2 either way of its exact one.
+        let (a, b) = window_ahead;
+        let ahead = recording.fit(0, a, b, 0.5 * f_ahead_exact, 2.0 * f_ahead_exact)?;
+        let (a, b) = window_behind;
+        let behind = recording.fit(1, a, b, 0.5 * f_behind_exact, 2.0 * f_behind_exact)?;
+        let mut series = recording.series.into_iter();
+        Ok(Self {
+            f_ahead: ahead.frequency,
+            f_ahead_exact,
+            f_ahead_predicted,
+            f_behind: behind.frequency,
+            f_behind_exact,
+            f_behind_predicted,
+            amplitude_ratio: ahead.amplitude / behind.amplitude,
+            amplitude_ratio_exact,
+            residuals: (ahead.residual, behind.residual),
+            probes: (x_ahead, x_behind),
+            windows: (window_ahead, window_behind),
+            times: recording.times,
+            ahead: series.next().unwrap_or_default(),
+            behind: series.next().unwrap_or_default(),
+            particles: recording.particles,
+            steps: recording.steps,
+        })
+    }
+}
+
 impl MovingSource1d {
     /// Runs the case in scalar `T`.
     pub fn run<T: Real>(&self) -> Result<MovingSourceOutcome> {
-        for (name, v) in [
-            ("frequency", self.frequency),
-            ("ppw", self.ppw),
-            ("h_ratio", self.h_ratio),
-            ("courant", self.courant),
-            ("periods", self.periods),
-            ("radius_dx", self.radius_dx),
-            ("c0", self.c0),
-            ("rho0", self.rho0),
-        ] {
-            positive(name, v)?;
-        }
-        if !(0.0..1.0).contains(&self.mach) {
-            return Err(Error::InvalidParameter {
-                name: "mach",
-                value: self.mach,
-                reason: "must be in [0, 1): linear acoustics does not hold for a source at \
-                         or above the speed of sound",
-            });
-        }
-        let ppw_ahead = self.ppw * (1.0 - self.mach);
-        if ppw_ahead < 10.0 {
-            return Err(Error::InvalidParameter {
-                name: "ppw",
-                value: self.ppw,
-                reason: "the wavelength ahead, lambda (1 - M), needs at least 10 particles",
-            });
-        }
-        if self.periods < 6.0 || self.periods > 1e4 {
-            return Err(Error::InvalidParameter {
-                name: "periods",
-                value: self.periods,
-                reason: "must be in [6, 1e4]",
-            });
-        }
+        check_source(
+            &[
+                ("frequency", self.frequency),
+                ("ppw", self.ppw),
+                ("h_ratio", self.h_ratio),
+                ("courant", self.courant),
+                ("periods", self.periods),
+                ("radius_dx", self.radius_dx),
+                ("c0", self.c0),
+                ("rho0", self.rho0),
+            ],
+            self.mach,
+            self.ppw,
+            10.0,
+            self.periods,
+            1e4,
+        )?;
         let (c0, f, m) = (self.c0, self.frequency, self.mach);
         let wavelength = c0 / f;
         let period = 1.0 / f;
@@ -167,7 +233,6 @@ impl MovingSource1d {
         let settle = 2.0 * period;
         let margin = 2.0 * wavelength;
         let f_ahead_exact = f / (1.0 - m);
-        let f_behind_exact = f / (1.0 + m);
         // The run ends when `periods` periods ahead have been seen after the switch-on
         // reached the probe, with the source still `margin` short of it.
         let t_end = self.periods / f_ahead_exact / (1.0 - m) + (margin / c0 + settle) / (1.0 - m);
@@ -199,61 +264,23 @@ impl MovingSource1d {
         )?;
         let recording: Recording =
             line.record::<T, _>(source, h, dt, t_end, &[x_ahead, x_behind])?;
-        let window_ahead = (x_ahead / c0 + settle, t_end);
-        let window_behind = (-x_behind / c0 + settle, t_end);
-        // Each probe's frequency searched over a factor of 2 either way of its exact one.
-        let ahead = recording.fit(
-            0,
-            window_ahead.0,
-            window_ahead.1,
-            0.5 * f_ahead_exact,
-            2.0 * f_ahead_exact,
-        )?;
-        let behind = recording.fit(
-            1,
-            window_behind.0,
-            window_behind.1,
-            0.5 * f_behind_exact,
-            2.0 * f_behind_exact,
-        )?;
-        let mut series = recording.series.into_iter();
         let scheme = (h, dx, false, self.courant, c0);
+        let predicted =
+            |sign: f64| doppler_on_lattice::<f64, 1, _>(&CubicSpline, scheme, f, m * c0, sign);
         // The cubic spline's transform at the wavenumber of frequency `f`.
         let h_s = 0.5 * self.radius_dx * dx;
         let form = |f: f64| {
             let a = 0.5 * (2.0 * core::f64::consts::PI * f / c0) * h_s;
             (a.sin() / a).powi(4)
         };
-        Ok(MovingSourceOutcome {
-            f_ahead: ahead.frequency,
-            f_ahead_exact,
-            f_ahead_predicted: doppler_on_lattice::<f64, 1, _>(
-                &CubicSpline,
-                scheme,
-                f,
-                m * c0,
-                1.0,
-            ),
-            f_behind: behind.frequency,
-            f_behind_predicted: doppler_on_lattice::<f64, 1, _>(
-                &CubicSpline,
-                scheme,
-                f,
-                m * c0,
-                -1.0,
-            ),
-            f_behind_exact,
-            amplitude_ratio: ahead.amplitude / behind.amplitude,
-            amplitude_ratio_exact: (1.0 + m) / (1.0 - m) * form(f_ahead_exact)
-                / form(f_behind_exact),
-            residuals: (ahead.residual, behind.residual),
-            probes: (x_ahead, x_behind),
-            windows: (window_ahead, window_behind),
-            times: recording.times,
-            ahead: series.next().unwrap_or_default(),
-            behind: series.next().unwrap_or_default(),
-            particles: recording.particles,
-            steps: recording.steps,
-        })
+        let ratio_exact = (1.0 + m) / (1.0 - m) * form(f / (1.0 - m)) / form(f / (1.0 + m));
+        MovingSourceOutcome::measure(
+            recording,
+            (x_ahead, x_behind),
+            (settle, t_end),
+            (f, m, c0),
+            (predicted(1.0), predicted(-1.0)),
+            ratio_exact,
+        )
     }
 }

@@ -1,11 +1,11 @@
 //! A tone radiated by a source moving through a 2D fluid: the Doppler shift ahead and
 //! behind, on the path.
 
-use super::moving_source_1d::MovingSourceOutcome;
+use super::moving_source_1d::{check_source, MovingSourceOutcome};
 use super::tone_line::{doppler_on_lattice, record};
 use crate::boundary::{SpongeLayer, Wall};
 use crate::equations::{AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators};
-use crate::error::{positive, Error, Result};
+use crate::error::Result;
 use crate::kernel::Kernel;
 use crate::lattice::{check_count, LatticeScene, Region, DEFAULT_MAX_PARTICLES};
 use crate::scalar::Real;
@@ -84,40 +84,23 @@ impl MovingSource2d {
         &self,
         kernel: K,
     ) -> Result<MovingSourceOutcome> {
-        for (name, v) in [
-            ("frequency", self.frequency),
-            ("ppw", self.ppw),
-            ("h_ratio", self.h_ratio),
-            ("courant", self.courant),
-            ("periods", self.periods),
-            ("radius_dx", self.radius_dx),
-            ("c0", self.c0),
-            ("rho0", self.rho0),
-        ] {
-            positive(name, v)?;
-        }
-        if !(0.0..1.0).contains(&self.mach) {
-            return Err(Error::InvalidParameter {
-                name: "mach",
-                value: self.mach,
-                reason: "must be in [0, 1): linear acoustics does not hold for a source at \
-                         or above the speed of sound",
-            });
-        }
-        if self.ppw * (1.0 - self.mach) < 8.0 {
-            return Err(Error::InvalidParameter {
-                name: "ppw",
-                value: self.ppw,
-                reason: "the wavelength ahead, lambda (1 - M), needs at least 8 particles",
-            });
-        }
-        if self.periods < 6.0 || self.periods > 1e3 {
-            return Err(Error::InvalidParameter {
-                name: "periods",
-                value: self.periods,
-                reason: "must be in [6, 1e3]",
-            });
-        }
+        check_source(
+            &[
+                ("frequency", self.frequency),
+                ("ppw", self.ppw),
+                ("h_ratio", self.h_ratio),
+                ("courant", self.courant),
+                ("periods", self.periods),
+                ("radius_dx", self.radius_dx),
+                ("c0", self.c0),
+                ("rho0", self.rho0),
+            ],
+            self.mach,
+            self.ppw,
+            8.0,
+            self.periods,
+            1e3,
+        )?;
         let (c0, f, m) = (self.c0, self.frequency, self.mach);
         let wavelength = c0 / f;
         let period = 1.0 / f;
@@ -127,7 +110,6 @@ impl MovingSource2d {
         let settle = 2.0 * period;
         let margin = 1.5 * wavelength;
         let f_ahead_exact = f / (1.0 - m);
-        let f_behind_exact = f / (1.0 + m);
         let t_end = (self.periods / f_ahead_exact + margin / c0 + settle) / (1.0 - m);
         let x_ahead = m * c0 * t_end + margin;
         let x_behind = -1.5 * wavelength;
@@ -215,22 +197,6 @@ impl MovingSource2d {
                 )?
             }
         };
-        let window_ahead = (x_ahead / c0 + settle, t_end);
-        let window_behind = (-x_behind / c0 + settle, t_end);
-        let ahead = recording.fit(
-            0,
-            window_ahead.0,
-            window_ahead.1,
-            0.5 * f_ahead_exact,
-            2.0 * f_ahead_exact,
-        )?;
-        let behind = recording.fit(
-            1,
-            window_behind.0,
-            window_behind.1,
-            0.5 * f_behind_exact,
-            2.0 * f_behind_exact,
-        )?;
         // The scheme's own frequencies on the path.
         let scheme = (
             h,
@@ -240,24 +206,13 @@ impl MovingSource2d {
             c0,
         );
         let predicted = |sign: f64| doppler_on_lattice::<T, 2, K>(&kernel, scheme, f, m * c0, sign);
-        let mut series = recording.series.into_iter();
-        Ok(MovingSourceOutcome {
-            f_ahead: ahead.frequency,
-            f_ahead_exact,
-            f_ahead_predicted: predicted(1.0),
-            f_behind: behind.frequency,
-            f_behind_exact,
-            f_behind_predicted: predicted(-1.0),
-            amplitude_ratio: ahead.amplitude / behind.amplitude,
-            amplitude_ratio_exact: f64::NAN,
-            residuals: (ahead.residual, behind.residual),
-            probes: (x_ahead, x_behind),
-            windows: (window_ahead, window_behind),
-            times: recording.times,
-            ahead: series.next().unwrap_or_default(),
-            behind: series.next().unwrap_or_default(),
-            particles: recording.particles,
-            steps: recording.steps,
-        })
+        MovingSourceOutcome::measure(
+            recording,
+            (x_ahead, x_behind),
+            (settle, t_end),
+            (f, m, c0),
+            (predicted(1.0), predicted(-1.0)),
+            f64::NAN,
+        )
     }
 }
