@@ -369,6 +369,35 @@ fn bad_motion_is_refused() {
             "{err}"
         );
     }
+    // A resolution at which the scheme has no Doppler-shifted wave: refused before the
+    // run, not returned as a 38% error.
+    let err = MovingReflector1d {
+        mach: 0.5,
+        ppw: 40.0,
+        ..MovingReflector1d::default()
+    }
+    .run::<f64>()
+    .unwrap_err();
+    assert!(
+        matches!(err, Error::InvalidParameter { name: "ppw", .. }),
+        "{err}"
+    );
+    let err = Piston1d {
+        amplitude_m: 1e-308,
+        ..Piston1d::default()
+    }
+    .run::<f64>()
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::InvalidParameter {
+                name: "amplitude_m",
+                ..
+            }
+        ),
+        "{err}"
+    );
     let dx = Piston1d::default().dx;
     let err = Piston1d {
         amplitude_m: 0.3 * dx,

@@ -1,7 +1,7 @@
 //! A tone reflected by a rigid wall moving at constant speed: the Doppler shift of the
 //! reflection.
 
-use super::tone_line::{lattice_root, ToneLine};
+use super::tone_line::{check_frequency, check_predicted, lattice_root, ToneLine};
 use crate::boundary::{MirrorWalls, Wall, WallMotion};
 use crate::equations::{LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
@@ -135,6 +135,7 @@ impl MovingReflector1d {
                 reason: "|mach| must be at least 1e-3 (a wall at rest needs no Doppler run)",
             });
         }
+        check_frequency(self.frequency, self.c0, self.ppw)?;
         let ratio = (1.0 + self.mach) / (1.0 - self.mach);
         if self.ppw / ratio.max(1.0) < 10.0 {
             return Err(Error::InvalidParameter {
@@ -188,6 +189,19 @@ impl MovingReflector1d {
             rho0: self.rho0,
         };
         line.check()?;
+        let omega = 2.0 * core::f64::consts::PI * f;
+        let scheme = (h, dx, false, self.courant, c0);
+        let k_incident = lattice_root::<f64, 1, _>(&CubicSpline, scheme, omega, 0.0, omega / c0);
+        let k_reflected = lattice_root::<f64, 1, _>(
+            &CubicSpline,
+            scheme,
+            omega + speed * k_incident,
+            speed,
+            2.0 * core::f64::consts::PI * f_reflected_exact / c0,
+        );
+        let f_reflected_predicted =
+            (omega + speed * k_incident + speed * k_reflected) / (2.0 * core::f64::consts::PI);
+        check_predicted(f_reflected_predicted, self.ppw)?;
         let linear = LinearAcoustics::new(T::of(self.rho0), T::of(c0))?
             .with_linearisation(Linearisation::Strict);
         let signal = RampedTone::new(
@@ -233,18 +247,7 @@ impl MovingReflector1d {
             2.0 * f_reflected_exact,
         )?;
         let incident = free.fit(0, probe / c0 + 2.0 * period, t_end, 0.9 * f, 1.1 * f)?;
-        let omega = 2.0 * core::f64::consts::PI * f;
-        let scheme = (h, dx, false, self.courant, c0);
-        let k_incident = lattice_root::<f64, 1, _>(&CubicSpline, scheme, omega, 0.0, omega / c0);
-        let k_reflected = lattice_root::<f64, 1, _>(
-            &CubicSpline,
-            scheme,
-            omega + speed * k_incident,
-            speed,
-            2.0 * core::f64::consts::PI * f_reflected_exact / c0,
-        );
-        let f_reflected_predicted =
-            (omega + speed * k_incident + speed * k_reflected) / (2.0 * core::f64::consts::PI);
+
         Ok(MovingReflectorOutcome {
             f_reflected: reflected.frequency,
             f_reflected_exact,

@@ -1,7 +1,7 @@
 //! A tone radiated by a source moving along a 1D line: the Doppler shift ahead and
 //! behind.
 
-use super::tone_line::{doppler_on_lattice, Recording, ToneLine};
+use super::tone_line::{check_frequency, check_predicted, doppler_on_lattice, Recording, ToneLine};
 use crate::equations::{LinearAcoustics, Linearisation};
 use crate::error::{positive, Error, Result};
 use crate::kernel::CubicSpline;
@@ -133,6 +133,12 @@ pub(super) fn check_source(
     for &(name, v) in positives {
         positive(name, v)?;
     }
+    let frequency = positives
+        .iter()
+        .find(|p| p.0 == "frequency")
+        .map_or(1.0, |p| p.1);
+    let c0 = positives.iter().find(|p| p.0 == "c0").map_or(1.0, |p| p.1);
+    check_frequency(frequency, c0, ppw)?;
     if !(0.0..1.0).contains(&mach) {
         return Err(Error::InvalidParameter {
             name: "mach",
@@ -248,6 +254,11 @@ impl MovingSource1d {
             rho0: self.rho0,
         };
         line.check()?;
+        let scheme = (h, dx, false, self.courant, c0);
+        let predicted =
+            |sign: f64| doppler_on_lattice::<f64, 1, _>(&CubicSpline, scheme, f, m * c0, sign);
+        let (f_ahead_predicted, f_behind_predicted) = (predicted(1.0), predicted(-1.0));
+        check_predicted(f_ahead_predicted + f_behind_predicted, self.ppw)?;
         let linear = LinearAcoustics::new(T::of(self.rho0), T::of(c0))?
             .with_linearisation(Linearisation::Strict);
         let signal = RampedTone::new(
@@ -264,9 +275,6 @@ impl MovingSource1d {
         )?;
         let recording: Recording =
             line.record::<T, _>(source, h, dt, t_end, &[x_ahead, x_behind])?;
-        let scheme = (h, dx, false, self.courant, c0);
-        let predicted =
-            |sign: f64| doppler_on_lattice::<f64, 1, _>(&CubicSpline, scheme, f, m * c0, sign);
         // The cubic spline's transform at the wavenumber of frequency `f`.
         let h_s = 0.5 * self.radius_dx * dx;
         let form = |f: f64| {
@@ -279,7 +287,7 @@ impl MovingSource1d {
             (x_ahead, x_behind),
             (settle, t_end),
             (f, m, c0),
-            (predicted(1.0), predicted(-1.0)),
+            (f_ahead_predicted, f_behind_predicted),
             ratio_exact,
         )
     }

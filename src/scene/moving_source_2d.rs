@@ -2,7 +2,7 @@
 //! behind, on the path.
 
 use super::moving_source_1d::{check_source, MovingSourceOutcome};
-use super::tone_line::{doppler_on_lattice, record};
+use super::tone_line::{check_predicted, doppler_on_lattice, record};
 use crate::boundary::{SpongeLayer, Wall};
 use crate::equations::{AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators};
 use crate::error::Result;
@@ -127,6 +127,17 @@ impl MovingSource2d {
             (hi[0] - lo[0]) * (hi[1] - lo[1]) / (dx * dx),
             DEFAULT_MAX_PARTICLES,
         )?;
+        // The scheme's own frequencies on the path.
+        let scheme = (
+            h,
+            dx,
+            self.operators == Operators::AdjointCorrected,
+            self.courant,
+            c0,
+        );
+        let predicted = |sign: f64| doppler_on_lattice::<T, 2, K>(&kernel, scheme, f, m * c0, sign);
+        let (f_ahead_predicted, f_behind_predicted) = (predicted(1.0), predicted(-1.0));
+        check_predicted(f_ahead_predicted + f_behind_predicted, self.ppw)?;
         let layer = |point: [f64; 2], normal: [f64; 2]| {
             SpongeLayer::with_round_trip(
                 point.map(T::of),
@@ -197,21 +208,12 @@ impl MovingSource2d {
                 )?
             }
         };
-        // The scheme's own frequencies on the path.
-        let scheme = (
-            h,
-            dx,
-            self.operators == Operators::AdjointCorrected,
-            self.courant,
-            c0,
-        );
-        let predicted = |sign: f64| doppler_on_lattice::<T, 2, K>(&kernel, scheme, f, m * c0, sign);
         MovingSourceOutcome::measure(
             recording,
             (x_ahead, x_behind),
             (settle, t_end),
             (f, m, c0),
-            (predicted(1.0), predicted(-1.0)),
+            (f_ahead_predicted, f_behind_predicted),
             f64::NAN,
         )
     }

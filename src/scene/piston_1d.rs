@@ -129,6 +129,13 @@ impl Piston1d {
         ] {
             positive(name, v)?;
         }
+        if !(2.0 * core::f64::consts::PI * self.frequency).is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "frequency",
+                value: self.frequency,
+                reason: "2 pi frequency must be finite",
+            });
+        }
         if self.dx > 0.1 * self.c0 / self.frequency {
             return Err(Error::InvalidParameter {
                 name: "dx",
@@ -153,8 +160,17 @@ impl Piston1d {
             return Err(Error::InvalidParameter {
                 name: "amplitude_m",
                 value: self.amplitude_m,
-                reason: "the piston's speed 2 pi f amplitude_m must be below c0: at Mach 1 \
+                reason: "the piston's speed 2 pi freq amplitude_m must be below c0: at Mach 1 \
                          or more it drives shocks, which linear acoustics does not hold",
+            });
+        }
+        // Below, the pressures are subnormal in f32 (as in `Pipe1d`).
+        if u_max / c0 < 1e-30 {
+            return Err(Error::InvalidParameter {
+                name: "amplitude_m",
+                value: self.amplitude_m,
+                reason: "the piston's Mach number 2 pi freq amplitude_m / c0 must be at least \
+                         1e-30",
             });
         }
         // Fixed particles: the piston (displaced by up to twice the amplitude after its

@@ -215,3 +215,33 @@ pub(crate) fn doppler_on_lattice<T: Real, const D: usize, K: Kernel<T, D>>(
     let k = lattice_root::<T, D, K>(kernel, scheme, omega0, sign * v, omega0 / (c0 - sign * v));
     (omega0 + sign * v * k) / two_pi
 }
+
+/// Refuses a frequency (Hz) whose spacing `c0 / (frequency ppw)` (m) or angular
+/// frequency is not finite and positive (1e-308 Hz, 1e308 Hz), naming `frequency`.
+pub(crate) fn check_frequency(frequency: f64, c0: f64, ppw: f64) -> Result<()> {
+    let dx = c0 / (frequency * ppw);
+    let omega = 2.0 * core::f64::consts::PI * frequency;
+    if !(dx.is_finite() && dx > 0.0 && omega.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "frequency",
+            value: frequency,
+            reason: "the spacing c0 / (frequency ppw) and 2 pi frequency must be finite and > 0",
+        });
+    }
+    Ok(())
+}
+
+/// Refuses a run whose scheme has no Doppler-shifted wave near the exact one (`predicted`
+/// NaN: the emitted wavelength is too short for the lattice), before it runs.
+pub(crate) fn check_predicted(predicted: f64, ppw: f64) -> Result<()> {
+    if predicted.is_nan() {
+        return Err(Error::InvalidParameter {
+            name: "ppw",
+            value: ppw,
+            reason: "at this ppw and mach the scheme has no wave near the Doppler-shifted \
+                     wavelength (its dispersion relation has no root there): use more \
+                     particles per wavelength or a lower mach",
+        });
+    }
+    Ok(())
+}
