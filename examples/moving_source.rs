@@ -236,7 +236,10 @@ fn sweep(args: &Args, dir: &std::path::Path) -> Result<(), Box<dyn Error>> {
         rows.clone(),
     )?;
     Plot::new(
-        "Doppler shift of a moving source: |f / f_exact - 1|",
+        format!(
+            "Doppler shift of a moving source ({}D): |f / f_exact - 1|",
+            args.dim
+        ),
         "Mach number",
         "relative frequency error",
     )
