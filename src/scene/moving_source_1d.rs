@@ -133,12 +133,6 @@ pub(super) fn check_source(
     for &(name, v) in positives {
         positive(name, v)?;
     }
-    let frequency = positives
-        .iter()
-        .find(|p| p.0 == "frequency")
-        .map_or(1.0, |p| p.1);
-    let c0 = positives.iter().find(|p| p.0 == "c0").map_or(1.0, |p| p.1);
-    check_frequency(frequency, c0, ppw)?;
     if !(0.0..1.0).contains(&mach) {
         return Err(Error::InvalidParameter {
             name: "mach",
@@ -229,6 +223,7 @@ impl MovingSource1d {
             self.periods,
             1e4,
         )?;
+        check_frequency(self.frequency, self.c0, self.ppw)?;
         let (c0, f, m) = (self.c0, self.frequency, self.mach);
         let wavelength = c0 / f;
         let period = 1.0 / f;

@@ -2,7 +2,7 @@
 //! behind, on the path.
 
 use super::moving_source_1d::{check_source, MovingSourceOutcome};
-use super::tone_line::{check_predicted, doppler_on_lattice, record};
+use super::tone_line::{check_frequency, check_predicted, doppler_on_lattice, record};
 use crate::boundary::{SpongeLayer, Wall};
 use crate::equations::{AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators};
 use crate::error::Result;
@@ -101,6 +101,7 @@ impl MovingSource2d {
             self.periods,
             1e3,
         )?;
+        check_frequency(self.frequency, self.c0, self.ppw)?;
         let (c0, f, m) = (self.c0, self.frequency, self.mach);
         let wavelength = c0 / f;
         let period = 1.0 / f;

@@ -198,8 +198,12 @@ impl<E, T: Real, const D: usize> MovingMonopole<E, T, D> {
     /// The injection rate (kg/m^D/s) at `x` (m) now.
     #[inline(always)]
     fn injection(&self, x: &[T; D]) -> T {
+        // Off (the `None` state, or before the tone starts): no distance to measure.
+        if self.strength == T::zero() {
+            return T::zero();
+        }
         let r2 = norm_squared(&sub(x, &self.centre));
-        if self.strength == T::zero() || r2 >= self.radius * self.radius {
+        if r2 >= self.radius * self.radius {
             return T::zero();
         }
         let h = self.radius * T::of(0.5);
