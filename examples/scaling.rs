@@ -43,9 +43,10 @@ use clap::Parser;
 use common::plot::{Mark, Plot, Series};
 use sph_acoustics::{
     permuted, spatial_order, AcousticEquations, AllPairs, CellList, CorrectedAcoustics,
-    CubicSpline, GradientStorage, LinearAcoustics, Linearisation, MediaAcoustics, Medium,
-    MirrorWalls, NeighborList, NeighborSearch, NoSource, Open, PairContext, PairEngine, PairList,
-    Particles, Pipe1d, PlaneWave, Region, Role, SimulationBuilder, Sponge, SpongeLayer, Trim, Wall,
+    CubicSpline, Domain, GradientStorage, Integrator, Kernel, LinearAcoustics, Linearisation,
+    MediaAcoustics, Medium, MirrorWalls, NeighborList, NeighborSearch, NoSource, Open, PairContext,
+    PairEngine, PairList, Particles, Pipe1d, PlaneWave, Region, Role, Simulation,
+    SimulationBuilder, Source, Sponge, SpongeLayer, Trim, Wall,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -333,6 +334,10 @@ struct Row {
     /// Time per step over the pairs of the half list (the same pairs for every
     /// equation of a scene).
     ns_per_pair: f64,
+    /// The ranks it ran on (1 for one process).
+    ranks: usize,
+    /// Halo bytes the busiest rank sent per step (0 for one process).
+    halo_bytes_per_step: f64,
 }
 
 /// A lattice of about `n` particles in `D` dimensions with a standing wave.
@@ -363,8 +368,7 @@ fn measure<const D: usize, N>(
     name: &'static str,
     kind: Equations,
     n: usize,
-    seconds: f64,
-    runs: u64,
+    timing: &Timing,
 ) -> Row
 where
     N: NeighborSearch<f64, D>,
@@ -389,14 +393,14 @@ where
             .collect()
     };
     match kind {
-        Equations::Linear => measure_with::<D, _, _>(search, name, kind, n, seconds, runs, linear),
+        Equations::Linear => measure_with::<D, _, _>(search, name, kind, n, timing, linear),
         Equations::Strict => {
             let strict = linear.with_linearisation(Linearisation::Strict);
-            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, strict)
+            measure_with::<D, _, _>(search, name, kind, n, timing, strict)
         }
         Equations::Kgc => {
             let kgc = CorrectedAcoustics::new(1.0, 340.0).expect("valid equations");
-            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, kgc)
+            measure_with::<D, _, _>(search, name, kind, n, timing, kgc)
         }
         Equations::Walls => {
             let walls = faces(-0.5 * dx, side - 0.5 * dx)
@@ -404,7 +408,7 @@ where
                 .map(|(point, normal)| Wall::rigid(point, normal).expect("a valid wall"))
                 .collect();
             let walls = MirrorWalls::new(linear, walls);
-            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, walls)
+            measure_with::<D, _, _>(search, name, kind, n, timing, walls)
         }
         Equations::Sponge => {
             let depth = 0.1 * side;
@@ -417,14 +421,14 @@ where
                 })
                 .collect();
             let sponge = Sponge::new(linear, layers);
-            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, sponge)
+            measure_with::<D, _, _>(search, name, kind, n, timing, sponge)
         }
         Equations::Damped => {
             let damped = Damped {
                 inner: linear,
                 gamma: 10.0,
             };
-            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, damped)
+            measure_with::<D, _, _>(search, name, kind, n, timing, damped)
         }
         Equations::Media => {
             let background = Medium::new(1.0, 340.0).expect("a valid medium");
@@ -439,19 +443,25 @@ where
                     slower,
                 )
                 .expect("two media");
-            measure_with::<D, _, _>(search, name, kind, n, seconds, runs, media)
+            measure_with::<D, _, _>(search, name, kind, n, timing, media)
         }
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// How the whole-step cases are timed: `seconds` of measuring over `runs` runs, on
+/// `ranks`.
+struct Timing<'a> {
+    seconds: f64,
+    runs: u64,
+    ranks: &'a common::ranks::Ranks,
+}
+
 fn measure_with<const D: usize, N, E>(
     search: N,
     name: &'static str,
     kind: Equations,
     n: usize,
-    seconds: f64,
-    runs: u64,
+    timing: &Timing,
     equations: E,
 ) -> Row
 where
@@ -463,34 +473,66 @@ where
     let c0 = 340.0;
     let dt = 0.05 * h / c0;
     let particles = lattice::<D>(n, dx);
-    let n = particles.len();
     let start = Instant::now();
-    let mut sim = SimulationBuilder::new(particles, equations, NoSource, h, dt)
-        .search(search)
-        .build()
-        .expect("a valid scene");
+    let builder = SimulationBuilder::new(particles, equations, NoSource, h, dt).search(search);
+    #[cfg(feature = "mpi")]
+    if let Some(comm) = timing.ranks.comm() {
+        let sim = builder.distributed(comm).build().expect("a valid scene");
+        let build_s = timing.ranks.max(start.elapsed().as_secs_f64());
+        return time_steps(sim, name, kind, build_s, dt, timing);
+    }
+    let sim = builder.build().expect("a valid scene");
     let build_s = start.elapsed().as_secs_f64();
+    time_steps(sim, name, kind, build_s, dt, timing)
+}
+
+/// Times whole steps of `sim` (its build took `build_s`): the best of `timing.runs`
+/// runs. Over several ranks the wall time of the slowest rank counts, and the pairs are
+/// those of every rank's list (a pair across two slabs on both).
+fn time_steps<const D: usize, K, N, E, I, S, B>(
+    mut sim: Simulation<f64, D, K, N, E, I, S, B>,
+    name: &'static str,
+    kind: Equations,
+    build_s: f64,
+    dt: f64,
+    timing: &Timing,
+) -> Row
+where
+    K: Kernel<f64, D>,
+    N: NeighborSearch<f64, D>,
+    E: AcousticEquations<f64, D>,
+    I: Integrator<f64, D>,
+    S: Source<f64, D>,
+    B: Domain<f64, D>,
+{
+    let ranks = timing.ranks;
+    let distributed = ranks.size() > 1;
     // Warm-up: the first step also evaluates the initial velocity rate.
-    sim.run(sim.t() + 2.0 * dt).expect("a stable run");
+    let warm = sim.run(sim.t() + 2.0 * dt).expect("a stable run");
+    let n = warm.particles;
     let probe = Instant::now();
     sim.run(sim.t() + dt).expect("a stable run");
-    let one = probe.elapsed().as_secs_f64().max(1e-9);
+    let one = ranks.max(probe.elapsed().as_secs_f64().max(1e-9));
     // `runs` timed runs of about `seconds / runs` each (2 to 700 steps); the best time
-    // per step counts (thread CPU time in a serial build, wall time with `parallel`; see
-    // `Clock`).
-    let steps = ((seconds / one / runs as f64).ceil() as u64).clamp(2, 700);
+    // per step counts (thread CPU time in a serial build, wall time with `parallel` or
+    // over several ranks; see `Clock`).
+    let steps = ((timing.seconds / one / timing.runs as f64).ceil() as u64).clamp(2, 700);
     let mut step_s = f64::INFINITY;
     let mut interactions_per_step = 0.0;
     let mut total_steps = 0;
-    for _ in 0..runs {
-        let clock = Clock::now();
+    let traffic_before = sim.traffic();
+    for _ in 0..timing.runs {
+        let clock = Clock::now(distributed);
         let stats = sim.run(sim.t() + steps as f64 * dt).expect("a stable run");
-        let t = clock.seconds() / stats.steps as f64;
+        let t = ranks.max(clock.seconds()) / stats.steps as f64;
         step_s = step_s.min(t);
         interactions_per_step = stats.interactions as f64 / stats.steps as f64;
         total_steps += stats.steps;
     }
-    let pairs = sim.pairs().pair_count();
+    let traffic = sim.traffic();
+    let bytes_per_step =
+        ranks.max((traffic.bytes_sent() - traffic_before.bytes_sent()) as f64 / total_steps as f64);
+    let pairs = ranks.sum(sim.pairs().pair_count() as f64) as usize;
     Row {
         dim: D,
         search: name,
@@ -503,6 +545,8 @@ where
         step_s,
         interactions_per_s: interactions_per_step / step_s,
         ns_per_particle_step: step_s / n as f64 * 1e9,
+        ranks: ranks.size(),
+        halo_bytes_per_step: bytes_per_step,
     }
 }
 
@@ -525,8 +569,13 @@ enum Clock {
 }
 
 impl Clock {
-    fn now() -> Self {
-        if cfg!(feature = "parallel") || WALL_CLOCK.load(std::sync::atomic::Ordering::Relaxed) {
+    /// `wall`: time with the wall clock whatever the build (runs over several ranks,
+    /// whose waits for each other count).
+    fn now(wall: bool) -> Self {
+        if wall
+            || cfg!(feature = "parallel")
+            || WALL_CLOCK.load(std::sync::atomic::Ordering::Relaxed)
+        {
             Clock::Wall(Instant::now())
         } else {
             Clock::Cpu(cpu_time::ThreadTime::now())
@@ -579,7 +628,7 @@ fn compare_rates<const D: usize>(n: usize, repeats: usize) {
             for (moving, best) in best[v].iter_mut().enumerate() {
                 let moving = moving == 0;
                 pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
-                let start = Clock::now();
+                let start = Clock::now(false);
                 for _ in 0..reps {
                     if moving {
                         pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
@@ -634,7 +683,7 @@ fn time_rates<const D: usize>(
     let reps = ((2e7 / (pairs.pair_count() as f64 + 1.0)).ceil() as usize).clamp(1, 200);
     let mut best = f64::INFINITY;
     for _ in 0..repeats.max(1) {
-        let start = Clock::now();
+        let start = Clock::now(false);
         for _ in 0..reps {
             pairs.update_gradients(&CubicSpline, h, &Open, particles.x());
             let context = PairContext {
@@ -701,21 +750,30 @@ fn run_rates<const D: usize>(args: &Args) {
     }
 }
 
-fn run_dim<const D: usize>(args: &Args, rows: &mut Vec<Row>) {
+fn run_dim<const D: usize>(args: &Args, ranks: &common::ranks::Ranks, rows: &mut Vec<Row>) {
+    let timing = Timing {
+        seconds: args.seconds,
+        runs: args.runs,
+        ranks,
+    };
     for n in sizes(args.min_n, args.max_n) {
         // Every equation on the same scene, one after the other, so that their ratios
         // come from one process on one machine state.
         let mut linear_ns = None;
         for &kind in &args.equations {
-            let row = measure::<D, _>(CellList::new(), "cell", kind, n, args.seconds, args.runs);
+            let row = measure::<D, _>(CellList::new(), "cell", kind, n, &timing);
             if kind == Equations::Linear {
                 linear_ns = Some(row.ns_per_pair);
             }
-            report(&row, linear_ns);
+            if ranks.is_root() {
+                report(&row, linear_ns);
+            }
             rows.push(row);
             if n <= args.max_n_all_pairs {
-                let row = measure::<D, _>(AllPairs, "all", kind, n, args.seconds, args.runs);
-                report(&row, None);
+                let row = measure::<D, _>(AllPairs, "all", kind, n, &timing);
+                if ranks.is_root() {
+                    report(&row, None);
+                }
                 rows.push(row);
             }
         }
@@ -729,9 +787,18 @@ fn report(r: &Row, linear_ns_per_pair: Option<f64>) {
         }
         _ => String::new(),
     };
+    let halo = if r.ranks > 1 {
+        format!(
+            " ranks={} halo_bytes_per_step={}",
+            r.ranks,
+            common::sci(r.halo_bytes_per_step)
+        )
+    } else {
+        String::new()
+    };
     println!(
         "D={} search={:<4} equations={:<6} N={:>8} pairs={:>9} steps={:>5} build_s={:.4} \
-         step_s={:.3e} interactions_per_s={:.3e} ns_per_particle_step={:.2} ns_per_pair={:.3}{ratio}",
+         step_s={:.3e} interactions_per_s={:.3e} ns_per_particle_step={:.2} ns_per_pair={:.3}{ratio}{halo}",
         r.dim,
         r.search,
         r.equations.name(),
@@ -942,6 +1009,14 @@ fn main() -> ExitCode {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
+    let ranks = match common::ranks::Ranks::start() {
+        Ok(ranks) => ranks,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let distributed = ranks.size() > 1;
     if args.huge_pages {
         HugePages::enable();
     }
@@ -959,7 +1034,8 @@ fn main() -> ExitCode {
         }
     }
     let start = Instant::now();
-    if !args.no_table1 {
+    // Table 1 and the rate comparison are one-process measurements.
+    if !args.no_table1 && !distributed {
         table1(args.repeats);
     }
     let threads = if cfg!(feature = "parallel") {
@@ -970,7 +1046,7 @@ fn main() -> ExitCode {
     } else {
         1
     };
-    if args.rates {
+    if args.rates && !distributed {
         for &dim in &args.dims {
             match dim {
                 1 => run_rates::<1>(&args),
@@ -986,14 +1062,17 @@ fn main() -> ExitCode {
             break;
         }
         match dim {
-            1 => run_dim::<1>(&args, &mut rows),
-            2 => run_dim::<2>(&args, &mut rows),
-            3 => run_dim::<3>(&args, &mut rows),
+            1 => run_dim::<1>(&args, &ranks, &mut rows),
+            2 => run_dim::<2>(&args, &ranks, &mut rows),
+            3 => run_dim::<3>(&args, &ranks, &mut rows),
             other => {
                 eprintln!("error: dimension {other} is not 1, 2 or 3");
                 return ExitCode::from(2);
             }
         }
+    }
+    if !ranks.is_root() {
+        return ExitCode::SUCCESS;
     }
     if let Err(e) = write_outputs(&args, &rows, threads) {
         eprintln!("error: {e}");
@@ -1017,6 +1096,7 @@ fn main() -> ExitCode {
         "{}",
         common::summary_line(&[
             ("threads", threads.to_string()),
+            ("ranks", ranks.size().to_string()),
             ("equations", last_case(|r| r.equations.name().to_string())),
             (
                 "ns_per_pair",
@@ -1024,6 +1104,10 @@ fn main() -> ExitCode {
             ),
             ("build_s", last_case(|r| format!("{:.4}", r.build_s))),
             ("step_s", last_case(|r| format!("{:.3e}", r.step_s))),
+            (
+                "halo_bytes_per_step",
+                last_case(|r| common::sci(r.halo_bytes_per_step))
+            ),
             ("huge_pages", args.huge_pages.to_string()),
             ("runs", args.runs.to_string()),
             ("cases", rows.len().to_string()),

@@ -192,6 +192,60 @@ pub enum Error {
         step: u64,
     },
 
+    /// A distributed run cannot be cut into one part a rank
+    /// ([`distributed`](crate::distributed)).
+    #[error("cannot cut the scene into {ranks} slabs: {reason} (extent {} m along the slab axis, halo width {} m)", Number(*extent), Number(*width))]
+    Decomposition {
+        /// Ranks asked for.
+        ranks: usize,
+        /// What is wrong.
+        reason: &'static str,
+        /// The scene's extent along the slab axis (m).
+        extent: f64,
+        /// The halo width (m): the kernel support and skin, times the operators' depth.
+        width: f64,
+    },
+
+    /// Another rank of a distributed run failed; its own error is reported there, and
+    /// its message here.
+    #[error("rank {rank} failed: {message}")]
+    RankFailed {
+        /// The lowest rank that failed.
+        rank: usize,
+        /// Its error's message (at most [`RANK_MESSAGE_BYTES`](crate::distributed::RANK_MESSAGE_BYTES) bytes).
+        message: String,
+    },
+
+    /// The ranks of a distributed run were given different scenes or settings.
+    #[error("the ranks were given different {what}: every rank must build the same scene")]
+    MismatchedRanks {
+        /// What differs (`particles`, `h`, `dt`, ...).
+        what: &'static str,
+    },
+
+    /// A rank's part of a distributed scene would need more memory than its limit;
+    /// refused before the part is allocated.
+    #[error("rank {rank} would need about {} bytes, more than its limit of {} (Distributed::memory_per_rank): more ranks hold smaller parts", Number(*bytes), Number(*limit))]
+    RankMemory {
+        /// The rank.
+        rank: usize,
+        /// Its estimated need (bytes).
+        bytes: f64,
+        /// The limit in force (bytes).
+        limit: f64,
+    },
+
+    /// Particles of a distributed run moved farther than the halo's margin allows, so
+    /// that a rank may miss a neighbour (moving particles do not yet migrate between
+    /// ranks).
+    #[error("a particle moved {} m from where the ranks were cut, more than half the halo margin of {} m (Distributed::margin)", Number(*distance), Number(*margin))]
+    LeftHalo {
+        /// The largest displacement (m).
+        distance: f64,
+        /// The margin in force (m).
+        margin: f64,
+    },
+
     /// Output (a snapshot file, a folder) could not be written.
     #[error("cannot write {path}: {reason}")]
     Output {

@@ -67,6 +67,7 @@ mod simd;
 
 pub mod analytic;
 pub mod boundary;
+pub mod distributed;
 pub mod engine;
 pub mod equations;
 pub mod error;

@@ -13,6 +13,11 @@ pub enum Role {
     /// its neighbours' rates, and it moves with its prescribed velocity when the
     /// equations advect particles. Its fields are not integrated.
     Driven,
+    /// A copy of a fluid particle that another rank of a distributed run owns
+    /// ([`distributed`](crate::distributed)): its fields come from its owner before every
+    /// rate evaluation, it contributes to its neighbours' rates, and it is neither
+    /// integrated nor driven. Only the distributed build makes such particles.
+    Halo,
 }
 
 /// Particles in `D` dimensions, stored as a struct of arrays.
@@ -22,7 +27,7 @@ pub enum Role {
 /// - `u`: velocity (m/s);
 /// - `drho`: density perturbation `rho - rho0` (kg/m^D);
 /// - `mass` (kg; in 1D kg per unit cross-section), usually `rho0 * dx^D`;
-/// - `role`: [`Role::Fluid`] or [`Role::Driven`].
+/// - `role`: [`Role::Fluid`] or [`Role::Driven`] ([`Role::Halo`] in distributed runs).
 ///
 /// The pressure is derived from `drho` by the equations' equation of state, never
 /// stored. Lengths are fixed at construction; the arrays can be read and written in

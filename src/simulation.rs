@@ -32,6 +32,7 @@
 use core::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
+use crate::distributed::Reduce;
 use crate::engine::{GeometryContext, PairContext, PairEngine};
 use crate::equations::{AcousticEquations, LinearAcoustics};
 use crate::error::{positive, Error, Result};
@@ -107,10 +108,14 @@ fn check_max_pair_steps(pair_steps: f64) -> Result<()> {
 pub struct RunStats {
     /// Time steps taken.
     pub steps: u64,
-    /// Particles in the scene (all roles).
+    /// Particles in the scene (all roles; in a distributed run, over all ranks, each
+    /// counted once by its owner).
     pub particles: usize,
-    /// Particles integrated in time ([`Role::Fluid`]).
+    /// Particles integrated in time ([`Role::Fluid`]; over all ranks).
     pub fluid_particles: usize,
+    /// The ranks that ran it (1 for one process; see
+    /// [`distributed`](crate::distributed)).
+    pub ranks: usize,
     /// Pair interactions evaluated (neighbour-list entries visited by the rate loops).
     pub interactions: u64,
     /// Neighbour-list builds during the run.
@@ -189,6 +194,11 @@ where
     driven_quiet: Vec<u32>,
     /// The time of the latest drive; `driven_quiet` may be behind it when set.
     quiet_behind: Option<T>,
+    /// Distributed runs: whether the halo is refreshed before every rate evaluation
+    /// (off while the builder estimates the stability limit on each rank's part).
+    live_halo: bool,
+    /// Distributed runs: whether the particles moved since the halo's last refresh.
+    halo_moved: bool,
     equations: E,
     source: S,
 }
@@ -311,6 +321,22 @@ where
             self.gradients_valid = true;
         }
     }
+
+    /// Distributed runs: brings the halo to the owners' fields (and positions, when the
+    /// particles moved since the last refresh).
+    fn refresh_halo(&mut self) {
+        if !self.live_halo {
+            return;
+        }
+        let positions = self.halo_moved;
+        if let Some(distribution) = self.domain.distribution() {
+            distribution.refresh(&mut self.particles, positions);
+        }
+        if positions {
+            self.halo_moved = false;
+            self.gradients_valid = false;
+        }
+    }
 }
 
 impl<T, const D: usize, K, N, E, S, B> AcousticSystem<T, D> for SphSystem<T, D, K, N, E, S, B>
@@ -361,6 +387,7 @@ where
 
     fn positions_changed(&mut self) {
         self.moved = true;
+        self.halo_moved = true;
         let limit = self.rebuild_limit();
         // Blocks without an early exit inside, so that the comparison vectorises.
         let moved_too_far = self
@@ -378,6 +405,7 @@ where
     /// The drift and the skin test in one pass.
     fn drift(&mut self, dt: T) {
         self.moved = true;
+        self.halo_moved = true;
         let limit = self.rebuild_limit();
         let fields = self.particles.fields_mut();
         let block = |x: &mut [[T; D]], u: &[[T; D]], x0: &[[T; D]]| {
@@ -411,6 +439,7 @@ where
     }
 
     fn density_rate(&mut self, out: &mut [T]) -> u64 {
+        self.refresh_halo();
         self.update_gradients();
         let context = PairContext {
             kernel: &self.kernel,
@@ -423,6 +452,7 @@ where
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
+        self.refresh_halo();
         self.update_gradients();
         let context = PairContext {
             kernel: &self.kernel,
@@ -636,6 +666,31 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         }
     }
 
+    /// Runs the scene over the ranks of `comm`: the current domain becomes a
+    /// [`Distributed`](crate::distributed::Distributed) one with its default slabs
+    /// (give [`domain`](Self::domain) a `Distributed` to choose the axis, the margin or
+    /// the memory limit). Every rank builds the same scene; see
+    /// [`distributed`](crate::distributed).
+    pub fn distributed<C: crate::distributed::Communicator>(
+        self,
+        comm: C,
+    ) -> SimulationBuilder<T, D, K, N, E, I, S, crate::distributed::Distributed<C, B>>
+    where
+        B: Domain<T, D>,
+    {
+        let domain = crate::distributed::Distributed::over(self.domain, comm);
+        SimulationBuilder {
+            particles: self.particles,
+            kernel: self.kernel,
+            search: self.search,
+            domain,
+            equations: self.equations,
+            integrator: self.integrator,
+            source: self.source,
+            settings: self.settings,
+        }
+    }
+
     /// Verlet skin (m) added to the search radius; default `0.1 h`. Zero rebuilds the
     /// list after every move.
     pub fn skin(mut self, skin: T) -> Self {
@@ -734,23 +789,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         self
     }
 
-    /// Validates the parts and builds the simulation (the first neighbour search runs
-    /// here).
-    ///
-    /// Besides the parameters, it fails with [`Error::OverlappingParticles`] for two
-    /// particles closer than `1e-6 h`, with [`Error::InvalidParameter`] (`h`) when no two
-    /// particles are within the kernel support, and with [`Error::TimeStepAboveLimit`] when `dt`
-    /// is above the limit for the scene's fastest mode
-    /// ([`operator_max_frequency`](crate::stability::operator_max_frequency)) and the
-    /// integrator's [`amplification`](Integrator::amplification) (skipped for an
-    /// integrator that returns `None`, and with [`StabilityCheck::Off`]).
-    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S, B>>
+    /// The checks of the parameters and parts that need no neighbour search; returns
+    /// the skin (m).
+    fn validate(&self) -> Result<T>
     where
         K: Kernel<T, D>,
-        N: NeighborSearch<T, D>,
         E: AcousticEquations<T, D>,
-        I: Integrator<T, D>,
-        S: Source<T, D>,
         B: Domain<T, D>,
     {
         positive("h", self.settings.h.as_f64())?;
@@ -803,30 +847,95 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 });
             }
         }
+        if self.particles.role().contains(&Role::Halo) {
+            return Err(Error::InvalidParameter {
+                name: "role",
+                value: f64::NAN,
+                reason: "Role::Halo is made by a distributed build, not given to one",
+            });
+        }
+        Ok(skin)
+    }
+
+    /// Validates the parts and builds the simulation (the first neighbour search runs
+    /// here).
+    ///
+    /// Besides the parameters, it fails with [`Error::OverlappingParticles`] for two
+    /// particles closer than `1e-6 h`, with [`Error::InvalidParameter`] (`h`) when no two
+    /// particles are within the kernel support, and with [`Error::TimeStepAboveLimit`] when `dt`
+    /// is above the limit for the scene's fastest mode
+    /// ([`operator_max_frequency`](crate::stability::operator_max_frequency)) and the
+    /// integrator's [`amplification`](Integrator::amplification) (skipped for an
+    /// integrator that returns `None`, and with [`StabilityCheck::Off`]).
+    pub fn build(self) -> Result<Simulation<T, D, K, N, E, I, S, B>>
+    where
+        K: Kernel<T, D>,
+        N: NeighborSearch<T, D>,
+        E: AcousticEquations<T, D>,
+        I: Integrator<T, D>,
+        S: Source<T, D>,
+        B: Domain<T, D>,
+    {
+        let checked = self.validate();
+        if let Some(distribution) = self.domain.distribution_ref() {
+            agree_on_scene(distribution, &self.particles, &self.settings)?;
+            distribution.agree(checked.as_ref().map(|_| ()).map_err(Clone::clone))?;
+        }
+        let skin = checked?;
         let untrimmed = self.particles.len();
         let (mut particles, mut original_indices) = self.settings.trim.apply(
             self.particles,
             self.kernel.support_radius(self.settings.h) + skin,
             &self.domain,
         )?;
+        let trimmed = original_indices.len() < untrimmed;
         if self.settings.spatial_order {
             let order =
                 crate::neighbor::spatial_order(particles.x(), self.settings.h * T::of(0.5))?;
             particles = particles.select(&order)?;
             original_indices = crate::neighbor::permuted(&original_indices, &order);
         }
-        crate::stability::guard::check_support(
+        let reach = self.kernel.support_radius(self.settings.h) + skin;
+        let entries_per_particle = crate::stability::guard::check_support(
             &particles,
             &self.domain,
             self.settings.h,
-            self.kernel.support_radius(self.settings.h) + skin,
+            reach,
         )?;
+        let mut domain = self.domain;
+        let distributed = domain.distribution_ref().is_some();
+        let (particles, original_indices) = match domain.distribution() {
+            None => {
+                crate::stability::guard::check_entries(
+                    entries_per_particle * particles.len() as f64,
+                )?;
+                (particles, original_indices)
+            }
+            Some(distribution) => {
+                let moving = self.equations.advects().then_some(self.settings.h);
+                let part = distribution
+                    .decompose(
+                        particles,
+                        original_indices,
+                        reach,
+                        self.equations.halo_depth(),
+                        moving,
+                        bytes_per_particle::<T, D>(entries_per_particle),
+                    )
+                    .and_then(|part| {
+                        let entries = entries_per_particle * part.0.len() as f64;
+                        crate::stability::guard::check_entries(entries).map(|_| part)
+                    });
+                distribution.agree(part.as_ref().map(|_| ()).map_err(Clone::clone))?;
+                part?
+            }
+        };
         let mut system = SphSystem {
             particles,
             kernel: self.kernel,
             h: self.settings.h,
             search: self.search,
-            domain: self.domain,
+            domain,
             neighbors: NeighborList::new(),
             pairs: PairList::with_storage(self.settings.gradient_storage),
             gradients_valid: false,
@@ -838,6 +947,8 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             driven_interacting: Vec::new(),
             driven_quiet: Vec::new(),
             quiet_behind: None,
+            live_halo: false,
+            halo_moved: false,
             equations: self.equations,
             source: self.source,
         };
@@ -846,25 +957,41 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         // the geometry are there whether or not the stability estimate runs.
         system.update_gradients();
         let support = system.kernel.support_radius(system.h);
-        check_pairs(
+        let checked = check_pairs(
             &system.particles,
             &system.neighbors,
             &system.domain,
             system.h,
             support,
-        )?;
-        // The estimate linearises about rest: no forcing, walls where they are.
-        system.equations.set_time(None);
-        let (dt, limit) = choose_dt(
-            &mut system,
-            &self.integrator,
-            self.settings.dt,
-            &self.settings.safety,
-        )?;
-        system
-            .equations
-            .check_scene(&system.particles, support, dt)?;
-        let growth = GrowthGuard::new(self.settings.safety.growth_factor, &system.particles);
+        )
+        .and_then(|_| {
+            // The estimate linearises about rest: no forcing, walls where they are.
+            system.equations.set_time(None);
+            choose_dt(
+                &mut system,
+                &self.integrator,
+                self.settings.dt,
+                &self.settings.safety,
+            )
+        });
+        let (dt, limit) = match system.domain.distribution_ref() {
+            None => checked?,
+            Some(distribution) => {
+                distribution.agree(checked.as_ref().map(|_| ()).map_err(Clone::clone))?;
+                let (dt, limit) = checked?;
+                share_limit(distribution, dt, limit)
+            }
+        };
+        let scene = system.equations.check_scene(&system.particles, support, dt);
+        match system.domain.distribution_ref() {
+            None => scene?,
+            Some(distribution) => distribution.agree(scene)?,
+        }
+        let mut growth = GrowthGuard::new(self.settings.safety.growth_factor, &system.particles);
+        if let Some(distribution) = system.domain.distribution_ref() {
+            growth.share(|references| distribution.reduce(references, Reduce::Max));
+        }
+        system.live_halo = distributed;
         let build_warnings =
             crate::stability::resolution::coordinate_warnings(system.particles.x(), system.h);
         system.drive(self.settings.t0);
@@ -876,7 +1003,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         Ok(Simulation {
             system,
             integrator: self.integrator,
-            valid_until: if original_indices.len() < untrimmed {
+            valid_until: if trimmed {
                 self.settings.trim.valid_until
             } else {
                 None
@@ -894,6 +1021,79 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             nearest_at_build,
         })
     }
+}
+
+/// Distributed builds: fails with [`Error::MismatchedRanks`] on every rank unless every
+/// rank was given the same scene (particle count and positions, `h`, `dt`, `t0`, the
+/// dimension and the scalar's size).
+fn agree_on_scene<T: Real, const D: usize>(
+    distribution: &dyn crate::distributed::Distribution<T, D>,
+    particles: &Particles<T, D>,
+    settings: &BuilderSettings<T>,
+) -> Result<()> {
+    let positions: f64 = particles
+        .x()
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (i % 7 + 1) as f64 * p.iter().map(|v| v.as_f64()).sum::<f64>())
+        .sum();
+    let fingerprint = [
+        ("particles", particles.len() as f64),
+        ("positions", positions),
+        ("h", settings.h.as_f64()),
+        ("dt", settings.dt.as_f64()),
+        ("t0", settings.t0.as_f64()),
+        ("dimension", D as f64),
+        ("scalar", core::mem::size_of::<T>() as f64),
+    ];
+    let mut low: Vec<f64> = fingerprint.iter().map(|f| f.1).collect();
+    let mut high = low.clone();
+    distribution.reduce(&mut low, Reduce::Min);
+    distribution.reduce(&mut high, Reduce::Max);
+    for ((what, _), (lo, hi)) in fingerprint.iter().zip(low.iter().zip(&high)) {
+        // NaN settings are refused by the checks that follow on every rank alike.
+        if lo != hi && !(lo.is_nan() && hi.is_nan()) {
+            return Err(Error::MismatchedRanks { what });
+        }
+    }
+    Ok(())
+}
+
+/// Distributed builds: the smallest step and the fastest mode over the ranks.
+fn share_limit<T: Real, const D: usize>(
+    distribution: &dyn crate::distributed::Distribution<T, D>,
+    dt: T,
+    limit: Option<StabilityLimit>,
+) -> (T, Option<StabilityLimit>) {
+    let Some(mut limit) = limit else {
+        let mut step = [dt.as_f64()];
+        distribution.reduce(&mut step, Reduce::Min);
+        return (T::of(step[0]), None);
+    };
+    let mut values = [
+        dt.as_f64(),
+        limit.dt_max,
+        if limit.self_adjoint { 0.0 } else { 1.0 },
+        -limit.omega_max,
+        -limit.omega_lower,
+        -(limit.iterations as f64),
+    ];
+    distribution.reduce(&mut values, Reduce::Min);
+    limit.dt_max = values[1];
+    limit.self_adjoint = values[2] == 0.0;
+    limit.omega_max = -values[3];
+    limit.omega_lower = -values[4];
+    limit.iterations = -values[5] as usize;
+    (T::of(values[0]), Some(limit))
+}
+
+/// The memory a particle of a rank's part takes (bytes, an estimate): its fields, the
+/// driver's and integrator's copies, and its share of the neighbour and pair lists at
+/// `entries` neighbour-list entries a particle.
+fn bytes_per_particle<T, const D: usize>(entries: f64) -> f64 {
+    let scalar = core::mem::size_of::<T>() as f64;
+    let fields = (4 * D + 4) as f64 * scalar + 9.0;
+    fields + entries * (4.0 + 0.5 * (8.0 + scalar))
 }
 
 impl<T, const D: usize, K, N, E, I, S, B> Simulation<T, D, K, N, E, I, S, B>
@@ -960,6 +1160,33 @@ where
             })
     }
 
+    /// Whether this rank owns particle `i` of [`particles`](Self::particles): always for
+    /// one process; in a distributed run, for the particles of its slab (the others are
+    /// [`Role::Halo`] copies, or driven particles that it drives too).
+    pub fn owns(&self, i: usize) -> bool {
+        match self.system.domain.distribution_ref() {
+            None => i < self.system.particles.len(),
+            Some(distribution) => distribution.owned().get(i).copied().unwrap_or(false),
+        }
+    }
+
+    /// This rank and the number of ranks (`(0, 1)` for one process).
+    pub fn rank(&self) -> (usize, usize) {
+        match self.system.domain.distribution_ref() {
+            None => (0, 1),
+            Some(distribution) => (distribution.rank(), distribution.ranks()),
+        }
+    }
+
+    /// The halo traffic this rank has sent (zero for one process).
+    pub fn traffic(&self) -> crate::distributed::Traffic {
+        self.system
+            .domain
+            .distribution_ref()
+            .map(|distribution| distribution.traffic())
+            .unwrap_or_default()
+    }
+
     /// Advances to `t_end` (s) without an observer.
     pub fn run(&mut self, t_end: T) -> Result<RunStats> {
         self.advance(t_end, |_| ControlFlow::Continue(()), false)
@@ -1016,7 +1243,11 @@ where
                 limit: self.max_steps,
             });
         }
-        let pair_steps = needed * self.system.neighbors.entry_count().max(1) as f64;
+        let mut entries = [self.system.neighbors.entry_count().max(1) as f64];
+        if let Some(distribution) = self.system.domain.distribution_ref() {
+            distribution.reduce(&mut entries, Reduce::Sum);
+        }
+        let pair_steps = needed * entries[0];
         if pair_steps > self.max_pair_steps {
             return Err(Error::TooMuchWork {
                 pair_steps,
@@ -1032,6 +1263,7 @@ where
         let mut stats = RunStats {
             particles: self.system.particles.len(),
             fluid_particles: self.system.particles.fluid_count(),
+            ranks: 1,
             dt: dt.as_f64(),
             ..RunStats::default()
         };
@@ -1050,10 +1282,24 @@ where
             if check || observed {
                 self.system.catch_up();
             }
+            if advects {
+                self.check_halo()?;
+            }
             if check {
-                self.check_finite()?;
                 let (step, time) = (self.steps, self.t.as_f64());
-                self.growth.check(&self.system.particles, step, time)?;
+                let domain = &self.system.domain;
+                let share = |references: &mut [f64]| {
+                    if let Some(distribution) = domain.distribution_ref() {
+                        distribution.reduce(references, Reduce::Max);
+                    }
+                };
+                let checked = self
+                    .check_finite()
+                    .and_then(|_| self.growth.check(&self.system.particles, step, time, share));
+                match self.system.domain.distribution_ref() {
+                    None => checked?,
+                    Some(distribution) => distribution.agree(checked)?,
+                }
             }
             let equations = &self.system.equations;
             let pressure = |drho: T| equations.pressure(drho);
@@ -1065,15 +1311,61 @@ where
                 kernel: &self.system.kernel,
                 pressure: &pressure,
             };
-            if observer(&view).is_break() {
+            let mut stop = [if observer(&view).is_break() { 1.0 } else { 0.0 }];
+            if observed {
+                if let Some(distribution) = self.system.domain.distribution_ref() {
+                    distribution.reduce(&mut stop, Reduce::Max);
+                }
+            }
+            if stop[0] != 0.0 {
                 break;
             }
         }
         self.system.catch_up();
         stats.neighbor_builds = self.system.builds - builds_before;
+        if let Some(distribution) = self.system.domain.distribution_ref() {
+            let owned = distribution.owned();
+            let role = self.system.particles.role();
+            let fluid = (0..role.len())
+                .filter(|&i| owned[i] && role[i] == Role::Fluid)
+                .count();
+            let mut sums = [
+                owned.iter().filter(|&&o| o).count() as f64,
+                fluid as f64,
+                stats.interactions as f64,
+            ];
+            distribution.reduce(&mut sums, Reduce::Sum);
+            let mut builds = [stats.neighbor_builds as f64];
+            distribution.reduce(&mut builds, Reduce::Max);
+            stats.particles = sums[0] as usize;
+            stats.fluid_particles = sums[1] as usize;
+            stats.interactions = sums[2] as u64;
+            stats.neighbor_builds = builds[0] as u64;
+            stats.ranks = distribution.ranks();
+        }
         stats.t_end = self.t.as_f64();
         stats.wall_time = start.elapsed();
         Ok(stats)
+    }
+
+    /// Distributed runs of moving particles: fails on every rank with
+    /// [`Error::LeftHalo`] once a particle has moved half the halo's margin.
+    fn check_halo(&self) -> Result<()> {
+        let Some(distribution) = self.system.domain.distribution_ref() else {
+            return Ok(());
+        };
+        let Some((moved, margin)) = distribution.displacement(&self.system.particles) else {
+            return Ok(());
+        };
+        let mut worst = [moved];
+        distribution.reduce(&mut worst, Reduce::Max);
+        if worst[0] > 0.5 * margin {
+            return Err(Error::LeftHalo {
+                distance: worst[0],
+                margin,
+            });
+        }
+        Ok(())
     }
 
     /// Checks every fluid particle's fields for NaN or infinity.
@@ -1104,9 +1396,21 @@ where
     /// ([`operator_max_frequency`](crate::stability::operator_max_frequency); the builder
     /// uses [`BUILD_ITERATIONS`](crate::stability::BUILD_ITERATIONS)): the largest Ritz
     /// value, a lower bound that converges from below. Fields are left unchanged.
+    ///
+    /// In a distributed run each rank estimates its own part (the halo held at rest)
+    /// and the ranks take the largest value; every rank must call it.
     pub fn estimate_max_frequency(&mut self, iterations: usize) -> f64 {
         self.system.equations.set_time(None);
-        crate::stability::operator_max_frequency(&mut self.system, iterations)
+        let live = core::mem::replace(&mut self.system.live_halo, false);
+        let mut omega = [crate::stability::operator_max_frequency(
+            &mut self.system,
+            iterations,
+        )];
+        self.system.live_halo = live;
+        if let Some(distribution) = self.system.domain.distribution_ref() {
+            distribution.reduce(&mut omega, Reduce::Max);
+        }
+        omega[0]
     }
 
     /// Acoustic pressure of particle `i` (Pa), `i` in the simulation's order

@@ -95,6 +95,7 @@ pub fn snapshot<T: Real, const D: usize, E: AcousticEquations<T, D>>(
         .map(|r| match r {
             Role::Fluid => 0,
             Role::Driven => 1,
+            Role::Halo => 2,
         })
         .collect();
     let vertices: Vec<u32> = (0..count).flat_map(|i| [1, i]).collect();

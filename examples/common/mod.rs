@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod plot;
+pub mod ranks;
 pub mod schemes;
 pub mod wave_1d;
 pub mod wave_nd;

@@ -468,6 +468,10 @@ where
         self.inner.keeps_geometry()
     }
 
+    fn halo_depth(&self) -> usize {
+        self.inner.halo_depth()
+    }
+
     /// Moves the walls to where their motion has them at `t` (s); `None` leaves them.
     fn set_time(&mut self, t: Option<T>) {
         if let Some(t) = t {

@@ -249,6 +249,10 @@ where
         self.inner.keeps_geometry()
     }
 
+    fn halo_depth(&self) -> usize {
+        self.inner.halo_depth()
+    }
+
     /// `sigma_max dt <= 1` for every layer (the explicit damping's limit); then the
     /// inner equations' checks.
     fn check_scene(&self, particles: &crate::Particles<T, D>, support: T, dt: T) -> Result<()> {

@@ -272,6 +272,12 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for AdjointCorrectedAcoust
         true
     }
 
+    /// A row reads its neighbours' correction matrices, each summed over that
+    /// neighbour's own support.
+    fn halo_depth(&self) -> usize {
+        2
+    }
+
     /// Sums every particle's `M_i` over its neighbours and images and inverts it (one
     /// pass over the full neighbour list).
     fn update_geometry<K: Kernel<T, D>, B: Domain<T, D>>(

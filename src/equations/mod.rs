@@ -114,6 +114,15 @@ pub trait AcousticEquations<T: Real, const D: usize>:
         false
     }
 
+    /// How many neighbour-search radii a particle's rates reach: 1 when a row reads
+    /// only its neighbours' fields (the default), 2 when it also reads what each
+    /// neighbour computed from its own neighbours (the correction matrices of
+    /// [`AdjointCorrectedAcoustics`]). A distributed run's halo is this deep
+    /// ([`distributed`](crate::distributed)).
+    fn halo_depth(&self) -> usize {
+        1
+    }
+
     /// Tells time-dependent equations (a moving wall, a moving source) when the next
     /// rates are for: `Some(t)` (s) before every rate evaluation of a run, `None`
     /// before a linearisation about rest (the builder's stability estimate and

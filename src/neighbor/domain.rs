@@ -35,6 +35,18 @@ pub trait Domain<T: Real, const D: usize>: Sync {
     fn periodic_box(&self) -> Option<&PeriodicBox<T, D>> {
         None
     }
+
+    /// The distribution over ranks, for a distributed domain
+    /// ([`Distributed`](crate::distributed::Distributed)); `None` (the default) for one
+    /// process.
+    fn distribution(&mut self) -> Option<&mut dyn crate::distributed::Distribution<T, D>> {
+        None
+    }
+
+    /// [`distribution`](Self::distribution), read only.
+    fn distribution_ref(&self) -> Option<&dyn crate::distributed::Distribution<T, D>> {
+        None
+    }
 }
 
 /// Open (unbounded, non-periodic) space: `xij = x_i - x_j`. The default.

@@ -274,6 +274,10 @@ where
         self.inner.keeps_geometry()
     }
 
+    fn halo_depth(&self) -> usize {
+        self.inner.halo_depth()
+    }
+
     /// Moves the source to where it is at `t` and sets its strength; `None` turns it off.
     fn set_time(&mut self, t: Option<T>) {
         match t {

@@ -44,18 +44,19 @@ const NEIGHBOR_SAMPLES: usize = 32;
 
 /// Refuses a smoothing length that is absurd for the particles, before the neighbour
 /// list is built: a kernel support `radius` more than ten times as wide as the whole
-/// particle set in every direction (open domains), and a list whose size, estimated from the neighbours of 32
-/// particles spread over the set, exceeds [`MAX_NEIGHBOR_ENTRIES`]. Costs `O(32 N)`.
+/// particle set in every direction (open domains). Returns the neighbour-list entries
+/// a particle has on average, estimated from the neighbours of 32 particles spread over
+/// the set (for [`check_entries`]). Costs `O(32 N)`.
 pub(crate) fn check_support<T: Real, const D: usize, B: crate::neighbor::Domain<T, D>>(
     particles: &Particles<T, D>,
     domain: &B,
     h: T,
     radius: T,
-) -> Result<()> {
+) -> Result<f64> {
     let x = particles.x();
     let n = x.len();
     if n < 2 {
-        return Ok(());
+        return Ok(n as f64);
     }
     let radius = radius.as_f64();
     if domain.periodic_box().is_none() {
@@ -84,7 +85,12 @@ pub(crate) fn check_support<T: Real, const D: usize, B: crate::neighbor::Domain<
             .filter(|xj| norm_squared(&domain.xij(&x[i], xj)).as_f64().sqrt() < radius)
             .count();
     }
-    let entries = count as f64 / samples as f64 * n as f64;
+    Ok(count as f64 / samples as f64)
+}
+
+/// Fails with [`Error::TooManyNeighbors`] for more than [`MAX_NEIGHBOR_ENTRIES`]
+/// estimated neighbour-list entries.
+pub(crate) fn check_entries(entries: f64) -> Result<()> {
     if entries > MAX_NEIGHBOR_ENTRIES {
         return Err(Error::TooManyNeighbors {
             entries,
@@ -270,13 +276,25 @@ impl GrowthGuard {
         self.reference_u = (raise * self.reference_u).max(fresh.reference_u);
     }
 
+    /// Reduces the references over the ranks of a distributed run with `share` (a
+    /// largest-value reduction of `[drho, u]`).
+    pub(crate) fn share(&mut self, share: impl FnOnce(&mut [f64])) {
+        let mut references = [self.reference_drho, self.reference_u];
+        share(&mut references);
+        [self.reference_drho, self.reference_u] = references;
+    }
+
     /// Updates the reference from the driven particles, then checks the fluid ones.
     /// A reference of zero (nothing has moved yet) checks nothing.
+    ///
+    /// `share` reduces the references `[drho, u]` to their largest values over the ranks
+    /// of a distributed run (nothing for one process), before the fluid is checked.
     pub(crate) fn check<T: Real, const D: usize>(
         &mut self,
         particles: &Particles<T, D>,
         step: u64,
         time: f64,
+        share: impl FnOnce(&mut [f64]),
     ) -> Result<()> {
         let Some(factor) = self.factor else {
             return Ok(());
@@ -294,11 +312,12 @@ impl GrowthGuard {
                 if v > max_u.0 {
                     max_u = (v, i);
                 }
-            } else {
+            } else if role[i] == Role::Driven {
                 self.reference_drho = self.reference_drho.max(d);
                 self.reference_u = self.reference_u.max(v);
             }
         }
+        self.share(share);
         for (field, (value, particle), reference) in [
             ("drho", max_drho, self.reference_drho),
             ("u", max_u, self.reference_u),

@@ -1,0 +1,106 @@
+//! The ranks an example runs on: MPI's processes when it is built with the `mpi`
+//! feature and started by `mpirun` (or `srun`), one process otherwise.
+
+/// Whether a launcher started this process as one rank of several.
+pub fn under_launcher() -> bool {
+    [
+        "OMPI_COMM_WORLD_SIZE",
+        "PMI_SIZE",
+        "PMIX_RANK",
+        "SLURM_STEP_NUM_TASKS",
+    ]
+    .iter()
+    .any(|v| std::env::var_os(v).is_some())
+}
+
+/// MPI, started once for the example's life when it runs under a launcher.
+pub struct Ranks {
+    #[cfg(feature = "mpi")]
+    universe: Option<mpi::environment::Universe>,
+}
+
+impl Ranks {
+    /// Starts MPI under a launcher; `Err` when the example was started by one but built
+    /// without the `mpi` feature (every process would run the whole scene alone).
+    pub fn start() -> Result<Self, String> {
+        #[cfg(feature = "mpi")]
+        {
+            let universe = if under_launcher() {
+                Some(mpi::initialize().ok_or("MPI was initialised already")?)
+            } else {
+                None
+            };
+            Ok(Self { universe })
+        }
+        #[cfg(not(feature = "mpi"))]
+        {
+            if under_launcher() {
+                return Err(
+                    "started by an MPI launcher but built without the `mpi` feature: \
+                            build with `--features mpi`"
+                        .into(),
+                );
+            }
+            Ok(Self {})
+        }
+    }
+
+    /// The communicator, under a launcher.
+    #[cfg(feature = "mpi")]
+    pub fn comm(&self) -> Option<sph_acoustics::distributed::MpiComm> {
+        self.universe
+            .as_ref()
+            .map(sph_acoustics::distributed::MpiComm::world)
+    }
+
+    /// This rank (0 for one process).
+    pub fn rank(&self) -> usize {
+        #[cfg(feature = "mpi")]
+        {
+            use sph_acoustics::distributed::Communicator;
+            self.comm().map_or(0, |c| c.rank())
+        }
+        #[cfg(not(feature = "mpi"))]
+        0
+    }
+
+    /// The number of ranks (1 for one process).
+    pub fn size(&self) -> usize {
+        #[cfg(feature = "mpi")]
+        {
+            use sph_acoustics::distributed::Communicator;
+            self.comm().map_or(1, |c| c.size())
+        }
+        #[cfg(not(feature = "mpi"))]
+        1
+    }
+
+    /// Whether this rank prints and writes files (rank 0).
+    pub fn is_root(&self) -> bool {
+        self.rank() == 0
+    }
+
+    /// The largest of every rank's `value` (the value itself for one process).
+    pub fn max(&self, value: f64) -> f64 {
+        #[cfg(feature = "mpi")]
+        if let Some(comm) = self.comm() {
+            use sph_acoustics::distributed::{Communicator, Reduce};
+            let mut v = [value];
+            comm.all_reduce(&mut v, Reduce::Max);
+            return v[0];
+        }
+        value
+    }
+
+    /// The sum of every rank's `value` (the value itself for one process).
+    pub fn sum(&self, value: f64) -> f64 {
+        #[cfg(feature = "mpi")]
+        if let Some(comm) = self.comm() {
+            use sph_acoustics::distributed::{Communicator, Reduce};
+            let mut v = [value];
+            comm.all_reduce(&mut v, Reduce::Sum);
+            return v[0];
+        }
+        value
+    }
+}

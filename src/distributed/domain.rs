@@ -1,0 +1,409 @@
+//! The distributed domain: the scene's own domain, cut into one slab a rank, with the
+//! halo exchange and the reductions the simulation asks of it.
+
+use core::ops::Range;
+
+use super::slabs::{RankPlan, SlabCuts};
+use super::{Communicator, Distribution, Reduce, Traffic, RANK_MESSAGE_BYTES};
+use crate::error::{Error, Result};
+use crate::neighbor::{Domain, Open, PeriodicBox};
+use crate::particles::{Particles, Role};
+use crate::scalar::Real;
+
+/// The default [`Distributed::memory_per_rank`]: 16 GiB.
+pub const DEFAULT_MEMORY_PER_RANK: f64 = 16.0 * (1u64 << 30) as f64;
+
+/// A domain (`B`: [`Open`] space or a [`PeriodicBox`]) split over the ranks of a
+/// [`Communicator`] `C`: give it to
+/// [`SimulationBuilder::domain`](crate::SimulationBuilder::domain) on every rank, with
+/// the same scene, and each rank builds and runs its part.
+///
+/// **Decomposition.** Slabs along one axis (the scene's longest unless
+/// [`axis`](Self::axis) says), balanced by particle count. Each rank owns the
+/// particles of its slab and holds as [`Role::Halo`] every fluid particle of the
+/// adjacent slabs within the halo width of its own: the kernel support plus the skin,
+/// times the equations' [`halo_depth`](crate::AcousticEquations::halo_depth) (2 for
+/// the corrected operators, whose rows read their neighbours' correction matrices),
+/// plus the [`margin`](Self::margin) for moving particles. Driven particles in reach
+/// are driven on every rank that holds them.
+///
+/// **Exchange.** Before every rate evaluation each rank sends its peers the fields of
+/// the particles they hold as halo (`drho` and `u`, and `x` when the equations advect
+/// the particles): `(D + 1)` or `(2 D + 1)` values a halo particle, as `f64`.
+///
+/// **Results.** The local particles keep the scene's order, so that every owned row
+/// sums its pairs in the same order as the one-process run: the fields are bitwise
+/// those of the serial run (tested with 1, 2 and 4 ranks), except with the `parallel`
+/// feature, whose blocks of rows depend on the local numbering (within round-off then).
+/// The stability estimate runs on each rank's part and takes the fastest mode over the
+/// ranks: the limit it reports can differ from the serial one in the last digits, and
+/// a time step from [`dt_fraction`](crate::SimulationBuilder::dt_fraction) with it.
+///
+/// ```
+/// use sph_acoustics::distributed::{Distributed, ThreadRanks};
+/// use sph_acoustics::*;
+///
+/// // A 1D line of 200 fluid particles, driven at its left end, on one and on two ranks.
+/// let run = |domain_ranks: Option<&ThreadRanks>| -> Vec<(usize, f64)> {
+///     let dx = 0.01_f64;
+///     let x: Vec<[f64; 1]> = (-8..200).map(|i| [i as f64 * dx]).collect();
+///     let role = x.iter().map(|x| if x[0] < 0.0 { Role::Driven } else { Role::Fluid }).collect();
+///     let particles = Particles::at_rest(x, 1.2 * dx, role).unwrap();
+///     let builder = SimulationBuilder::new(
+///         particles,
+///         LinearAcoustics::new(1.2, 340.0).unwrap(),
+///         PlaneWave::new(400.0, 1.0, 340.0, 1.2, [1.0]).unwrap(),
+///         1.3 * dx,
+///         0.2 * 1.3 * dx / 340.0,
+///     )
+///     .search(CellList::new());
+///     let owned = |sim: &Simulation<f64, 1, _, _, _, _, _, _>, i: usize| sim.owns(i);
+///     match domain_ranks {
+///         None => {
+///             let mut sim = builder.build().unwrap();
+///             sim.run(1e-3).unwrap();
+///             (0..sim.particles().len()).map(|i| (sim.original_indices()[i], sim.particles().drho()[i])).collect()
+///         }
+///         Some(comm) => {
+///             let mut sim = builder.domain(Distributed::new(comm)).build().unwrap();
+///             sim.run(1e-3).unwrap();
+///             (0..sim.particles().len())
+///                 .filter(|&i| owned(&sim, i))
+///                 .map(|i| (sim.original_indices()[i], sim.particles().drho()[i]))
+///                 .collect()
+///         }
+///     }
+/// };
+/// let serial = run(None);
+/// let parts = ThreadRanks::run(2, |comm| run(Some(comm))).unwrap();
+/// let mut joined: Vec<(usize, f64)> = parts.concat();
+/// joined.sort_by_key(|p| p.0);
+/// let mut serial = serial;
+/// serial.sort_by_key(|p| p.0);
+/// assert_eq!(joined, serial); // bitwise
+/// ```
+#[derive(Debug)]
+pub struct Distributed<C, B = Open> {
+    inner: B,
+    comm: C,
+    axis: Option<usize>,
+    margin: Option<f64>,
+    memory_per_rank: f64,
+    plan: RankPlan,
+    /// Positions of the owned particles when the ranks were cut (moving particles only).
+    x_at_cut: Vec<f64>,
+    margin_in_force: f64,
+    send: Vec<f64>,
+    receive: Vec<f64>,
+    send_ranges: Vec<(usize, Range<usize>)>,
+    receive_ranges: Vec<(usize, Range<usize>)>,
+    traffic: Traffic,
+}
+
+impl<C: Communicator> Distributed<C, Open> {
+    /// Open space over the ranks of `comm`.
+    pub fn new(comm: C) -> Self {
+        Self::over(Open, comm)
+    }
+}
+
+impl<C: Communicator, B> Distributed<C, B> {
+    /// `inner` (a [`PeriodicBox`], say) over the ranks of `comm`.
+    pub fn over(inner: B, comm: C) -> Self {
+        Self {
+            inner,
+            comm,
+            axis: None,
+            margin: None,
+            memory_per_rank: DEFAULT_MEMORY_PER_RANK,
+            plan: RankPlan::default(),
+            x_at_cut: Vec::new(),
+            margin_in_force: 0.0,
+            send: Vec::new(),
+            receive: Vec::new(),
+            send_ranges: Vec::new(),
+            receive_ranges: Vec::new(),
+            traffic: Traffic::default(),
+        }
+    }
+
+    /// Cuts the slabs across `axis` (`0..D`) instead of the scene's longest one.
+    pub fn axis(mut self, axis: usize) -> Self {
+        self.axis = Some(axis);
+        self
+    }
+
+    /// The extra halo width (m) for moving particles: a run fails with
+    /// [`Error::LeftHalo`] once a particle has moved half of it from where the ranks
+    /// were cut. Default: 0 for fixed particles, `h / 2` for moving ones.
+    pub fn margin(mut self, margin: f64) -> Self {
+        self.margin = Some(margin);
+        self
+    }
+
+    /// The memory a rank may use for its part (bytes, estimated from its particles and
+    /// their neighbours before anything is allocated; default
+    /// [`DEFAULT_MEMORY_PER_RANK`]); a larger part fails with [`Error::RankMemory`].
+    pub fn memory_per_rank(mut self, bytes: f64) -> Self {
+        self.memory_per_rank = bytes;
+        self
+    }
+
+    /// The communicator.
+    pub fn communicator(&self) -> &C {
+        &self.comm
+    }
+
+    /// The domain inside.
+    pub fn inner(&self) -> &B {
+        &self.inner
+    }
+
+    fn fail(&self, reason: &'static str, value: f64) -> Error {
+        Error::InvalidParameter {
+            name: "Distributed",
+            value,
+            reason,
+        }
+    }
+}
+
+impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Domain<T, D> for Distributed<C, B> {
+    #[inline(always)]
+    fn xij(&self, xi: &[T; D], xj: &[T; D]) -> [T; D] {
+        self.inner.xij(xi, xj)
+    }
+
+    fn periodic_box(&self) -> Option<&PeriodicBox<T, D>> {
+        self.inner.periodic_box()
+    }
+
+    fn distribution(&mut self) -> Option<&mut dyn Distribution<T, D>> {
+        Some(self)
+    }
+
+    fn distribution_ref(&self) -> Option<&dyn Distribution<T, D>> {
+        Some(self)
+    }
+}
+
+impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, D>
+    for Distributed<C, B>
+{
+    fn rank(&self) -> usize {
+        self.comm.rank()
+    }
+
+    fn ranks(&self) -> usize {
+        self.comm.size()
+    }
+
+    fn decompose(
+        &mut self,
+        particles: Particles<T, D>,
+        original: Vec<usize>,
+        reach: T,
+        depth: usize,
+        moving: Option<T>,
+        bytes_per_particle: f64,
+    ) -> Result<(Particles<T, D>, Vec<usize>)> {
+        let (rank, ranks) = (self.comm.rank(), self.comm.size());
+        if let Some(axis) = self.axis {
+            if axis >= D {
+                return Err(self.fail("the slab axis must be below the dimension", axis as f64));
+            }
+        }
+        if self.memory_per_rank.is_nan() || self.memory_per_rank <= 0.0 {
+            return Err(self.fail("memory_per_rank must be > 0 bytes", self.memory_per_rank));
+        }
+        let margin = match (self.margin, moving) {
+            (Some(m), _) if !(m.is_finite() && m >= 0.0) => {
+                return Err(self.fail("the margin must be finite and >= 0 m", m))
+            }
+            (Some(m), _) => m,
+            (None, Some(h)) => 0.5 * h.as_f64(),
+            (None, None) => 0.0,
+        };
+        let x = particles.x();
+        let axis = self.axis.unwrap_or_else(|| {
+            (0..D)
+                .max_by(|&a, &b| {
+                    let extent = |k: usize| {
+                        let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                            (lo.min(p[k].as_f64()), hi.max(p[k].as_f64()))
+                        });
+                        hi - lo
+                    };
+                    extent(a).total_cmp(&extent(b))
+                })
+                .unwrap_or(0)
+        });
+        let periodic = self.inner.periodic_box().and_then(|b| {
+            b.periodic()[axis].then(|| (b.lo()[axis].as_f64(), b.length()[axis].as_f64()))
+        });
+        let width = reach.as_f64() * depth.max(1) as f64 + margin;
+        let s: Vec<f64> = x.iter().map(|p| p[axis].as_f64()).collect();
+        let cuts = SlabCuts::balanced(&s, axis, ranks, width, periodic)?;
+        let fluid: Vec<bool> = particles.role().iter().map(|r| *r == Role::Fluid).collect();
+        let plan = cuts.plan(&s, &fluid, width, rank);
+        let bytes = plan.local.len() as f64 * bytes_per_particle;
+        if bytes > self.memory_per_rank {
+            return Err(Error::RankMemory {
+                rank,
+                bytes,
+                limit: self.memory_per_rank,
+            });
+        }
+        let local = particles.select(&plan.local)?;
+        let role: Vec<Role> = local
+            .role()
+            .iter()
+            .zip(&plan.owned)
+            .map(|(&r, &owned)| {
+                if owned || r != Role::Fluid {
+                    r
+                } else {
+                    Role::Halo
+                }
+            })
+            .collect();
+        let local = Particles::new(
+            local.x().to_vec(),
+            local.u().to_vec(),
+            local.drho().to_vec(),
+            local.mass().to_vec(),
+            role,
+        )?;
+        let original = plan.local.iter().map(|&i| original[i]).collect();
+        self.margin_in_force = margin;
+        self.x_at_cut.clear();
+        if moving.is_some() {
+            for (p, _) in local.x().iter().zip(&plan.owned).filter(|(_, &o)| o) {
+                self.x_at_cut.extend(p.iter().map(|v| v.as_f64()));
+            }
+        }
+        self.plan = plan;
+        Ok((local, original))
+    }
+
+    fn owned(&self) -> &[bool] {
+        &self.plan.owned
+    }
+
+    fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool) {
+        let per = if positions { 2 * D + 1 } else { D + 1 };
+        let fields = particles.fields_mut();
+        self.send.clear();
+        self.send_ranges.clear();
+        for (q, list) in &self.plan.sends {
+            let start = self.send.len();
+            for &i in list {
+                let i = i as usize;
+                self.send.push(fields.drho[i].as_f64());
+                self.send.extend(fields.u[i].iter().map(|v| v.as_f64()));
+                if positions {
+                    self.send.extend(fields.x[i].iter().map(|v| v.as_f64()));
+                }
+            }
+            self.send_ranges.push((*q, start..self.send.len()));
+        }
+        self.receive_ranges.clear();
+        let mut end = 0;
+        for (q, list) in &self.plan.receives {
+            self.receive_ranges.push((*q, end..end + per * list.len()));
+            end += per * list.len();
+        }
+        self.receive.resize(end, 0.0);
+        self.comm.exchange(
+            &self.send,
+            &self.send_ranges,
+            &mut self.receive,
+            &self.receive_ranges,
+        );
+        let mut k = 0;
+        for (_, list) in &self.plan.receives {
+            for &i in list {
+                let i = i as usize;
+                fields.drho[i] = T::of(self.receive[k]);
+                for a in 0..D {
+                    fields.u[i][a] = T::of(self.receive[k + 1 + a]);
+                }
+                if positions {
+                    for a in 0..D {
+                        fields.x[i][a] = T::of(self.receive[k + 1 + D + a]);
+                    }
+                }
+                k += per;
+            }
+        }
+        self.traffic.exchanges += 1;
+        self.traffic.values_sent += self.send.len() as u64;
+        self.traffic.messages_sent += self.send_ranges.len() as u64;
+    }
+
+    fn reduce(&self, values: &mut [f64], op: Reduce) {
+        self.comm.all_reduce(values, op);
+    }
+
+    fn agree(&self, local: Result<()>) -> Result<()> {
+        let failed = local.is_err();
+        let mut any = [if failed { 1.0 } else { 0.0 }];
+        self.comm.all_reduce(&mut any, Reduce::Max);
+        if any[0] == 0.0 {
+            return local;
+        }
+        // The lowest failing rank.
+        let mut first = [if failed {
+            self.comm.rank() as f64
+        } else {
+            f64::INFINITY
+        }];
+        self.comm.all_reduce(&mut first, Reduce::Min);
+        let first = first[0] as usize;
+        // Its message, as bytes summed with zeros from every other rank.
+        let mut message = [0.0; RANK_MESSAGE_BYTES];
+        if self.comm.rank() == first {
+            if let Err(error) = &local {
+                for (slot, byte) in message.iter_mut().zip(error.to_string().bytes()) {
+                    *slot = byte as f64;
+                }
+            }
+        }
+        self.comm.all_reduce(&mut message, Reduce::Sum);
+        match local {
+            Err(error) => Err(error),
+            Ok(()) => {
+                let bytes: Vec<u8> = message
+                    .iter()
+                    .take_while(|&&b| b != 0.0)
+                    .map(|&b| b as u8)
+                    .collect();
+                Err(Error::RankFailed {
+                    rank: first,
+                    message: String::from_utf8_lossy(&bytes).into_owned(),
+                })
+            }
+        }
+    }
+
+    fn displacement(&self, particles: &Particles<T, D>) -> Option<(f64, f64)> {
+        if self.x_at_cut.is_empty() {
+            return None;
+        }
+        let mut worst = 0.0f64;
+        let owned = particles
+            .x()
+            .iter()
+            .zip(&self.plan.owned)
+            .filter(|(_, &o)| o);
+        for ((p, _), p0) in owned.zip(self.x_at_cut.chunks(D)) {
+            let d2: f64 = (0..D).map(|a| (p[a].as_f64() - p0[a]).powi(2)).sum();
+            worst = worst.max(d2);
+        }
+        Some((worst.sqrt(), self.margin_in_force))
+    }
+
+    fn traffic(&self) -> Traffic {
+        self.traffic
+    }
+}

@@ -1,0 +1,107 @@
+//! Distributed runs: one scene over many ranks (processes under MPI, or threads).
+//!
+//! Give a [`Distributed`] domain to the
+//! [`SimulationBuilder`](crate::SimulationBuilder) on every rank, with the same scene:
+//! the build cuts the scene into slabs balanced by particle count, keeps this rank's
+//! slab and a halo of its neighbours' particles, and the run exchanges the halo's
+//! fields before every rate evaluation and agrees on every decision (the time step's
+//! check, blow-up, the observer's stop). The [`Simulation`](crate::Simulation) API is
+//! the same; [`Simulation::owns`](crate::Simulation::owns) says which of a rank's
+//! particles are its own, and [`RunStats`](crate::RunStats) counts over all ranks.
+//!
+//! The message layer is a [`Communicator`]: [`ThreadRanks`] (threads of one process,
+//! for tests and trials), [`SingleProcess`], and with the `mpi` feature `MpiComm`
+//! (one rank per MPI process, through the `mpi` crate). See `docs/distributed.md`.
+//!
+//! Every error of a distributed build or run is returned on every rank: the failing
+//! rank returns its own, the others [`Error::RankFailed`](crate::Error::RankFailed)
+//! with its message; none waits for a rank that has stopped.
+
+mod communicator;
+mod domain;
+#[cfg(feature = "mpi")]
+mod mpi_comm;
+mod slabs;
+mod thread_ranks;
+
+pub use communicator::{Communicator, Reduce, SingleProcess};
+pub use domain::{Distributed, DEFAULT_MEMORY_PER_RANK};
+#[cfg(feature = "mpi")]
+pub use mpi_comm::MpiComm;
+pub use thread_ranks::{ThreadRanks, MAX_THREAD_RANKS};
+
+use crate::error::Result;
+use crate::particles::Particles;
+use crate::scalar::Real;
+
+/// The longest error message a failing rank passes to the others (bytes).
+pub const RANK_MESSAGE_BYTES: usize = 256;
+
+/// What a rank has sent in halo exchanges since its build.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Traffic {
+    /// Halo exchanges (one before every rate evaluation).
+    pub exchanges: u64,
+    /// Messages sent.
+    pub messages_sent: u64,
+    /// Values sent (each 8 bytes, an `f64`).
+    pub values_sent: u64,
+}
+
+impl Traffic {
+    /// Bytes sent.
+    pub fn bytes_sent(&self) -> u64 {
+        8 * self.values_sent
+    }
+}
+
+/// What the simulation asks of a distributed domain ([`Distributed`] implements it);
+/// a [`Domain`](crate::Domain) returns one from
+/// [`distribution`](crate::Domain::distribution). Every method but
+/// [`rank`](Self::rank), [`ranks`](Self::ranks), [`owned`](Self::owned),
+/// [`displacement`](Self::displacement) and [`traffic`](Self::traffic) is collective.
+pub trait Distribution<T: Real, const D: usize> {
+    /// This rank.
+    fn rank(&self) -> usize;
+
+    /// The number of ranks.
+    fn ranks(&self) -> usize;
+
+    /// Keeps this rank's part of the whole scene `particles` (whose scene indices are
+    /// `original`): the particles it owns and those within `depth` times `reach` (m,
+    /// the neighbour-search radius) of them, plus the margin when the particles move
+    /// (`moving`: `Some(h)`), in the scene's order, the others' fluid particles as
+    /// [`Role::Halo`](crate::Role::Halo). Fails before allocating the part when it
+    /// would need more than the memory limit at `bytes_per_particle`.
+    fn decompose(
+        &mut self,
+        particles: Particles<T, D>,
+        original: Vec<usize>,
+        reach: T,
+        depth: usize,
+        moving: Option<T>,
+        bytes_per_particle: f64,
+    ) -> Result<(Particles<T, D>, Vec<usize>)>;
+
+    /// Whether each local particle is owned by this rank.
+    fn owned(&self) -> &[bool];
+
+    /// Copies the owners' `drho` and `u` (and `x` with `positions`) into the halo.
+    fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool);
+
+    /// Reduces `values` over the ranks, element-wise.
+    fn reduce(&self, values: &mut [f64], op: crate::distributed::Reduce);
+
+    /// `Ok` on every rank when `local` is `Ok` on every rank; otherwise each failing
+    /// rank gets its own error and the others
+    /// [`Error::RankFailed`](crate::Error::RankFailed) with the lowest failing rank's
+    /// message.
+    fn agree(&self, local: Result<()>) -> Result<()>;
+
+    /// For moving particles: the largest distance (m) an owned particle has moved since
+    /// the cut, and the margin (m); `None` for fixed particles.
+    fn displacement(&self, particles: &Particles<T, D>) -> Option<(f64, f64)>;
+
+    /// The halo traffic so far.
+    fn traffic(&self) -> Traffic;
+}

@@ -1,0 +1,343 @@
+//! Distributed runs on ranks that are threads of this process (`ThreadRanks`): the
+//! fields of every owned particle are bitwise those of the one-process run, with 1, 2
+//! and 4 ranks, in 1D, 2D and 3D, for standard SPH and the adjoint-corrected operators,
+//! with driven regions, mirror walls, sponges, a periodic box and moving particles; and
+//! every error reaches every rank (none waits for a rank that stopped). The same checks
+//! run over MPI in `tests/mpi_ranks.rs` (feature `mpi`, launched by `mpirun`).
+
+use sph_acoustics::distributed::{Distributed, ThreadRanks};
+use sph_acoustics::lattice::{LatticeScene, Region};
+use sph_acoustics::*;
+
+/// `(scene index, drho, u)` of every particle a rank owns, sorted by scene index.
+type Fields<const D: usize> = Vec<(usize, f64, [f64; D])>;
+
+fn owned_fields<const D: usize, K, N, E, I, S, B>(
+    sim: &Simulation<f64, D, K, N, E, I, S, B>,
+) -> Fields<D>
+where
+    K: Kernel<f64, D>,
+    N: NeighborSearch<f64, D>,
+    E: AcousticEquations<f64, D>,
+    I: Integrator<f64, D>,
+    S: Source<f64, D>,
+    B: Domain<f64, D>,
+{
+    let p = sim.particles();
+    let mut fields: Fields<D> = (0..p.len())
+        .filter(|&i| sim.owns(i))
+        .map(|i| (sim.original_indices()[i], p.drho()[i], p.u()[i]))
+        .collect();
+    fields.sort_by_key(|f| f.0);
+    fields
+}
+
+/// Runs `scene` (a builder from a closure, so that every rank makes its own) serially
+/// and on 1, 2 and 4 thread ranks to `t_end`, and checks the owned fields bitwise.
+macro_rules! check_ranks {
+    ($dim:literal, $scene:expr, $t_end:expr) => {{
+        let scene = $scene;
+        let mut serial = scene().build().unwrap();
+        let serial_stats = serial.run($t_end).unwrap();
+        let expected: Fields<$dim> = owned_fields(&serial);
+        assert!(
+            expected.iter().any(|f| f.1 != 0.0),
+            "the wave reaches the particles"
+        );
+        for ranks in [1, 2, 4] {
+            let parts = ThreadRanks::run(ranks, |comm| {
+                let mut sim = scene().distributed(comm).build().unwrap();
+                let stats = sim.run($t_end).unwrap();
+                assert_eq!(stats.ranks, ranks);
+                assert_eq!(stats.fluid_particles, serial_stats.fluid_particles);
+                assert_eq!(stats.steps, serial_stats.steps);
+                (owned_fields(&sim), sim.traffic())
+            })
+            .unwrap();
+            let mut joined: Fields<$dim> = parts.iter().flat_map(|p| p.0.clone()).collect();
+            joined.sort_by_key(|f| f.0);
+            assert_eq!(
+                joined.len(),
+                expected.len(),
+                "{ranks} ranks: every particle once"
+            );
+            for (a, b) in joined.iter().zip(&expected) {
+                assert_eq!(a, b, "{ranks} ranks: particle {} differs", a.0);
+            }
+            if ranks > 1 {
+                assert!(parts
+                    .iter()
+                    .all(|p| p.1.exchanges > 0 && p.1.values_sent > 0));
+            }
+        }
+    }};
+}
+
+fn pulse<const D: usize>(x: &[f64; D], centre: [f64; D], width: f64) -> f64 {
+    let r2: f64 = (0..D).map(|k| (x[k] - centre[k]).powi(2)).sum();
+    1e-3 * (-r2 / (width * width)).exp()
+}
+
+fn strict() -> LinearAcoustics<f64> {
+    LinearAcoustics::new(1.2, 340.0)
+        .unwrap()
+        .with_linearisation(Linearisation::Strict)
+}
+
+#[test]
+fn a_driven_2d_strip_matches_the_serial_run_bitwise() {
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let scene = || {
+        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            .driven(Region::cuboid([0.0, 0.0], [0.04, 0.2]).unwrap())
+            .builder(
+                strict(),
+                PlaneWave::new(
+                    1.0,
+                    2.0 * std::f64::consts::PI * 2000.0,
+                    340.0,
+                    1.2,
+                    [1.0, 0.0],
+                )
+                .unwrap(),
+                h,
+                0.3 * h / 340.0,
+            )
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_ranks!(2, scene, 4e-4);
+}
+
+#[test]
+fn corrected_operators_walls_and_sponges_match_bitwise_in_2d() {
+    let dx = 0.01;
+    let h = 2.0 * dx;
+    let scene = || {
+        let mut parts = LatticeScene::new(Region::cuboid([0.0, 0.0], [0.6, 0.3]).unwrap(), dx, 1.2)
+            .unwrap()
+            .wall(Wall::new([0.0, 0.0], [1.0, 0.0], WallKind::Rigid).unwrap())
+            .wall(Wall::new([0.0, 0.0], [0.0, 1.0], WallKind::Soft).unwrap())
+            .sponge(SpongeLayer::new([0.5, 0.0], [1.0, 0.0], 0.1, 2000.0).unwrap())
+            .parts(AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap())
+            .unwrap();
+        parts.set_fields(|x| (pulse(x, [0.1, 0.1], 0.03), [0.0; 2]));
+        parts
+            .into_builder(NoSource, h, 0.2 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_ranks!(2, scene, 3e-4);
+}
+
+#[test]
+fn a_periodic_box_across_ranks_matches_bitwise() {
+    let dx = 0.01;
+    let h = 1.5 * dx;
+    let scene = || {
+        let mut parts =
+            LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.12]).unwrap(), dx, 1.2)
+                .unwrap()
+                .periodic([true, true])
+                .parts(strict())
+                .unwrap();
+        // A pulse across the box's seam: it travels through the periodic boundary.
+        parts.set_fields(|x| (pulse(x, [0.02, 0.06], 0.03), [0.0; 2]));
+        parts
+            .into_builder(NoSource, h, 0.3 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_ranks!(2, scene, 3e-4);
+}
+
+#[test]
+fn a_3d_box_with_corrected_operators_matches_bitwise() {
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let scene = || {
+        let mut parts = LatticeScene::new(
+            Region::cuboid([0.0, 0.0, 0.0], [0.32, 0.06, 0.06]).unwrap(),
+            dx,
+            1.2,
+        )
+        .unwrap()
+        .parts(AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap())
+        .unwrap();
+        parts.set_fields(|x| (pulse(x, [0.06, 0.04, 0.04], 0.02), [0.0; 3]));
+        parts
+            .into_builder(NoSource, h, 0.3 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_ranks!(3, scene, 1e-4);
+}
+
+#[test]
+fn moving_particles_of_the_paper_scheme_match_bitwise_in_1d() {
+    let dx = 0.002;
+    let h = 1.3 * dx;
+    let scene = || {
+        let x: Vec<[f64; 1]> = (-10..400).map(|i| [i as f64 * dx]).collect();
+        let role = x
+            .iter()
+            .map(|x| {
+                if x[0] < 0.0 {
+                    Role::Driven
+                } else {
+                    Role::Fluid
+                }
+            })
+            .collect();
+        let particles = Particles::at_rest(x, 1.2 * dx, role).unwrap();
+        // The paper's linearisation advects the particles; a loud tone moves them.
+        SimulationBuilder::new(
+            particles,
+            LinearAcoustics::new(1.2, 340.0).unwrap(),
+            PlaneWave::new(
+                200.0,
+                2.0 * std::f64::consts::PI * 1000.0,
+                340.0,
+                1.2,
+                [1.0],
+            )
+            .unwrap(),
+            h,
+            0.2 * h / 340.0,
+        )
+        .search(CellList::new())
+    };
+    check_ranks!(1, scene, 1e-3);
+}
+
+/// A 2D box of `nx` by 20 particles with a pulse, for the error tests.
+fn small_box(
+    nx: usize,
+    dt_fraction_of_h: f64,
+) -> SimulationBuilder<
+    f64,
+    2,
+    CubicSpline,
+    CellList,
+    LinearAcoustics<f64>,
+    LeapFrog<f64, 2>,
+    NoSource,
+    Open,
+> {
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let mut parts = LatticeScene::new(
+        Region::cuboid([0.0, 0.0], [nx as f64 * dx, 0.2]).unwrap(),
+        dx,
+        1.2,
+    )
+    .unwrap()
+    .parts(strict())
+    .unwrap();
+    parts.set_fields(|x| (pulse(x, [0.05, 0.1], 0.03), [0.0; 2]));
+    parts
+        .into_builder(NoSource, h, dt_fraction_of_h * h / 340.0)
+        .unwrap()
+        .search(CellList::new())
+}
+
+#[test]
+fn too_many_ranks_for_the_scene_fail_on_every_rank() {
+    let results =
+        ThreadRanks::run(8, |comm| small_box(6, 0.3).distributed(comm).build().err()).unwrap();
+    for error in results {
+        assert!(
+            matches!(error, Some(Error::Decomposition { ranks: 8, .. })),
+            "{error:?}"
+        );
+    }
+}
+
+#[test]
+fn mismatched_scenes_fail_on_every_rank() {
+    let results = ThreadRanks::run(2, |comm| {
+        use sph_acoustics::distributed::Communicator;
+        let courant = if comm.rank() == 1 { 0.2 } else { 0.3 };
+        small_box(40, courant).distributed(comm).build().err()
+    })
+    .unwrap();
+    for error in results {
+        assert_eq!(error, Some(Error::MismatchedRanks { what: "dt" }));
+    }
+}
+
+#[test]
+fn a_part_beyond_the_memory_limit_fails_on_every_rank() {
+    let results = ThreadRanks::run(2, |comm| {
+        small_box(40, 0.3)
+            .domain(Distributed::new(comm).memory_per_rank(1e4))
+            .build()
+            .err()
+    })
+    .unwrap();
+    for error in results {
+        assert!(matches!(error, Some(Error::RankMemory { .. })), "{error:?}");
+    }
+}
+
+#[test]
+fn a_time_step_above_the_limit_fails_on_every_rank() {
+    let results =
+        ThreadRanks::run(2, |comm| small_box(40, 3.0).distributed(comm).build().err()).unwrap();
+    for error in &results {
+        assert!(
+            matches!(
+                error,
+                Some(Error::TimeStepAboveLimit { .. }) | Some(Error::RankFailed { .. })
+            ),
+            "{error:?}"
+        );
+    }
+    assert!(results
+        .iter()
+        .any(|e| matches!(e, Some(Error::TimeStepAboveLimit { .. }))));
+}
+
+#[test]
+fn a_blow_up_stops_every_rank() {
+    let results = ThreadRanks::run(2, |comm| {
+        let mut sim = small_box(40, 3.0)
+            .stability_check(StabilityCheck::Off)
+            .distributed(comm)
+            .build()
+            .unwrap();
+        sim.run(0.05).err()
+    })
+    .unwrap();
+    for error in &results {
+        let error = error.as_ref().expect("every rank stops");
+        assert!(
+            error.is_blow_up() || matches!(error, Error::RankFailed { .. }),
+            "{error:?}"
+        );
+    }
+    assert!(results.iter().flatten().any(|e| e.is_blow_up()));
+}
+
+#[test]
+fn an_observer_stop_on_one_rank_stops_all() {
+    let results = ThreadRanks::run(2, |comm| {
+        use sph_acoustics::distributed::Communicator;
+        let rank = comm.rank();
+        let mut sim = small_box(40, 0.3).distributed(comm).build().unwrap();
+        let stats = sim
+            .run_with(1e-3, |view| {
+                if rank == 1 && view.step == 5 {
+                    core::ops::ControlFlow::Break(())
+                } else {
+                    core::ops::ControlFlow::Continue(())
+                }
+            })
+            .unwrap();
+        stats.steps
+    })
+    .unwrap();
+    assert_eq!(results, vec![5, 5]);
+}
