@@ -96,7 +96,12 @@ fn default_dx(scheme: SchemeName, dim: i64) -> f64 {
     }
 }
 
-fn run(args: &Args, choice: Choice, dx: f64) -> Result<(PointSourceOutcome, f64)> {
+fn run(
+    args: &Args,
+    ranks: &common::ranks::Ranks,
+    choice: Choice,
+    dx: f64,
+) -> Result<(PointSourceOutcome, f64)> {
     let case = PointSource {
         dx,
         h_ratio: choice.h_ratio,
@@ -108,26 +113,45 @@ fn run(args: &Args, choice: Choice, dx: f64) -> Result<(PointSourceOutcome, f64)
         ..PointSource::default()
     };
     let start = Instant::now();
-    struct Run2(PointSource);
+    // Under `mpirun` (feature `mpi`) the scene runs over the ranks.
+    #[cfg(feature = "mpi")]
+    type Comm = Option<sph_acoustics::distributed::MpiComm>;
+    #[cfg(not(feature = "mpi"))]
+    type Comm = Option<sph_acoustics::distributed::SingleProcess>;
+    #[cfg(feature = "mpi")]
+    let comm: Comm = ranks.comm();
+    #[cfg(not(feature = "mpi"))]
+    let comm: Comm = {
+        let _ = ranks;
+        None
+    };
+    struct Run2(PointSource, Comm);
     impl KernelVisitor<2> for Run2 {
         type Output = Result<PointSourceOutcome>;
         fn visit<K: Kernel<f64, 2> + Copy>(self, kernel: K) -> Self::Output {
-            self.0.run_2d_with::<f64, _>(kernel)
+            match self.1 {
+                Some(comm) => self.0.run_2d_distributed::<f64, _, _>(kernel, comm),
+                None => self.0.run_2d_with::<f64, _>(kernel),
+            }
         }
     }
-    struct Run3(PointSource);
+    struct Run3(PointSource, Comm);
     impl KernelVisitor<3> for Run3 {
         type Output = Result<PointSourceOutcome>;
         fn visit<K: Kernel<f64, 3> + Copy>(self, kernel: K) -> Self::Output {
-            self.0.run_3d_with::<f64, _>(kernel)
+            match self.1 {
+                Some(comm) => self.0.run_3d_distributed::<f64, _, _>(kernel, comm),
+                None => self.0.run_3d_with::<f64, _>(kernel),
+            }
         }
     }
     let outcome = if args.dim == 2 {
-        choice.kernel.with(choice.h_ratio, Run2(case))??
+        choice.kernel.with(choice.h_ratio, Run2(case, comm))??
     } else {
-        choice.kernel.with(choice.h_ratio, Run3(case))??
+        choice.kernel.with(choice.h_ratio, Run3(case, comm))??
     };
-    Ok((outcome, start.elapsed().as_secs_f64()))
+    // The slowest rank's wall time.
+    Ok((outcome, ranks.max(start.elapsed().as_secs_f64())))
 }
 
 fn write_outputs(
@@ -259,6 +283,14 @@ fn write_outputs(
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    let ranks = match common::ranks::Ranks::start() {
+        Ok(ranks) => ranks,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let root = ranks.is_root();
     let choice = choice(&args);
     let dx = args.dx.unwrap_or(default_dx(choice.scheme, args.dim));
     let checks = [
@@ -300,7 +332,8 @@ fn main() -> ExitCode {
     };
     let mut outcomes = Vec::new();
     for &dx in &spacings {
-        match run(&args, choice, dx) {
+        match run(&args, &ranks, choice, dx) {
+            Ok((o, wall_s)) if !root => outcomes.push((o, wall_s, dx)),
             Ok((o, wall_s)) => {
                 println!(
                     "dx={dx:.5} particles={} steps={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} amp_err={:.3e} edge_p={:.2e} wall_s={wall_s:.3}",
@@ -312,10 +345,16 @@ fn main() -> ExitCode {
                 outcomes.push((o, wall_s, dx));
             }
             Err(e) => {
-                eprintln!("error: {e}");
+                // Every rank fails alike; rank 0 reports it.
+                if root {
+                    eprintln!("error: {e}");
+                }
                 return ExitCode::from(2);
             }
         }
+    }
+    if !root {
+        return ExitCode::SUCCESS;
     }
     let (first, wall_s, dx) = &outcomes[0];
     let dir = args
@@ -338,7 +377,7 @@ fn main() -> ExitCode {
         String::new()
     };
     println!(
-        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={:.4} particles={} steps={} wall_s={:.3}{order}",
+        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={:.4} particles={} steps={} ranks={} wall_s={:.3}{order}",
         first.dim,
         first.rel_err,
         first.decay_measured,
@@ -353,6 +392,7 @@ fn main() -> ExitCode {
         choice.courant,
         first.stats.particles,
         first.stats.steps,
+        first.stats.ranks,
         wall_s
     );
     ExitCode::SUCCESS

@@ -1178,6 +1178,44 @@ where
         }
     }
 
+    /// Reduces `values` element-wise over the ranks of a distributed run (every rank
+    /// calls it with the same length); leaves them as they are for one process. For
+    /// sums and extremes over the owned particles ([`owns`](Self::owns)).
+    pub fn reduce(&self, values: &mut [f64], op: Reduce) {
+        if let Some(distribution) = self.system.domain.distribution_ref() {
+            distribution.reduce(values, op);
+        }
+    }
+
+    /// Every rank's `values` (of any length), concatenated in rank order, on rank 0;
+    /// `None` on the other ranks of a distributed run; `values` themselves for one
+    /// process. Every rank calls it.
+    pub fn gather(&self, values: &[f64]) -> Option<Vec<f64>> {
+        match self.system.domain.distribution_ref() {
+            None => Some(values.to_vec()),
+            Some(distribution) => distribution.gather(values).map(|parts| parts.concat()),
+        }
+    }
+
+    /// Every rank's `values` (of any length), concatenated in rank order, on every rank
+    /// (`values` themselves for one process). Every rank calls it; meant for small
+    /// sets, such as microphone results.
+    pub fn all_gather(&self, values: &[f64]) -> Vec<f64> {
+        let Some(distribution) = self.system.domain.distribution_ref() else {
+            return values.to_vec();
+        };
+        let (rank, ranks) = (distribution.rank(), distribution.ranks());
+        let mut counts = vec![0.0; ranks];
+        counts[rank] = values.len() as f64;
+        distribution.reduce(&mut counts, Reduce::Sum);
+        let offset: usize = counts[..rank].iter().map(|&c| c as usize).sum();
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        let mut all = vec![0.0; total];
+        all[offset..offset + values.len()].copy_from_slice(values);
+        distribution.reduce(&mut all, Reduce::Sum);
+        all
+    }
+
     /// The halo traffic this rank has sent (zero for one process).
     pub fn traffic(&self) -> crate::distributed::Traffic {
         self.system

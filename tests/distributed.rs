@@ -341,3 +341,37 @@ fn an_observer_stop_on_one_rank_stops_all() {
     .unwrap();
     assert_eq!(results, vec![5, 5]);
 }
+
+#[test]
+fn the_point_source_scene_runs_distributed_with_the_serial_numbers() {
+    use sph_acoustics::scene::PointSource;
+    let case = PointSource {
+        dx: 0.05,
+        ..PointSource::default()
+    };
+    let serial = case.run_2d::<f64>().unwrap();
+    for ranks in [2, 3] {
+        let parts = ThreadRanks::run(ranks, |comm| {
+            case.run_2d_distributed::<f64, _, _>(CubicSpline, comm)
+                .unwrap()
+        })
+        .unwrap();
+        for (rank, o) in parts.iter().enumerate() {
+            // The sums over the ranks round in another order than the serial one.
+            approx::assert_relative_eq!(o.rel_err, serial.rel_err, max_relative = 1e-12);
+            assert_eq!(o.microphones, serial.microphones, "rank {rank}");
+            assert_eq!(o.decay_measured, serial.decay_measured);
+            assert_eq!(o.amp_err, serial.amp_err);
+            assert_eq!(o.edge_p, serial.edge_p);
+            assert_eq!(o.stats.particles, serial.stats.particles);
+            assert_eq!(o.stats.ranks, ranks);
+        }
+        let first_difference = |a: &[(f64, f64, f64)], b: &[(f64, f64, f64)]| {
+            assert_eq!(a.len(), b.len());
+            a.iter().zip(b).position(|(x, y)| x != y)
+        };
+        assert_eq!(first_difference(&parts[0].profile, &serial.profile), None);
+        assert_eq!(first_difference(&parts[0].slice, &serial.slice), None);
+        assert!(parts[1].profile.is_empty());
+    }
+}

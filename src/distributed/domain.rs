@@ -345,6 +345,10 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         self.comm.all_reduce(values, op);
     }
 
+    fn gather(&self, values: &[f64]) -> Option<Vec<Vec<f64>>> {
+        self.comm.gather(values)
+    }
+
     fn agree(&self, local: Result<()>) -> Result<()> {
         let failed = local.is_err();
         let mut any = [if failed { 1.0 } else { 0.0 }];

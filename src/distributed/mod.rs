@@ -92,6 +92,9 @@ pub trait Distribution<T: Real, const D: usize> {
     /// Reduces `values` over the ranks, element-wise.
     fn reduce(&self, values: &mut [f64], op: crate::distributed::Reduce);
 
+    /// Every rank's `values` on rank 0, in rank order; `None` on the others.
+    fn gather(&self, values: &[f64]) -> Option<Vec<Vec<f64>>>;
+
     /// `Ok` on every rank when `local` is `Ok` on every rank; otherwise each failing
     /// rank gets its own error and the others
     /// [`Error::RankFailed`](crate::Error::RankFailed) with the lowest failing rank's

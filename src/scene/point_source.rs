@@ -3,6 +3,7 @@
 use core::ops::ControlFlow;
 use std::collections::HashMap;
 
+use crate::distributed::{Communicator, Distributed, Reduce};
 use crate::equations::{
     AcousticEquations, AdjointCorrectedAcoustics, LinearAcoustics, Linearisation, Operators,
 };
@@ -10,9 +11,10 @@ use crate::error::{positive, Error, Result};
 use crate::kernel::{CubicSpline, Kernel};
 use crate::lattice::DEFAULT_MAX_PARTICLES;
 use crate::neighbor::CellList;
+use crate::neighbor::{Domain, Open};
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
-use crate::simulation::{RunStats, SimulationBuilder};
+use crate::simulation::{RunStats, Simulation, SimulationBuilder};
 use crate::source::CylindricalWave;
 use crate::source::RampedTone;
 use crate::source::Source;
@@ -274,33 +276,76 @@ impl PointSource {
 
     /// Runs the 3D case in scalar `T` with `kernel`.
     pub fn run_3d_with<T: Real, K: Kernel<T, 3>>(&self, kernel: K) -> Result<PointSourceOutcome> {
+        self.run_3d_on(kernel, Open)
+    }
+
+    /// Runs the 2D case in scalar `T` with `kernel`.
+    pub fn run_2d_with<T: Real, K: Kernel<T, 2>>(&self, kernel: K) -> Result<PointSourceOutcome> {
+        self.run_2d_on(kernel, Open)
+    }
+
+    /// Runs the 3D case in scalar `T` with `kernel` over the ranks of `comm` (every rank
+    /// calls it; [`distributed`](crate::distributed)). Every rank gets the same numbers;
+    /// the profile and the slice, one entry per particle, are gathered on rank 0 only
+    /// (empty on the others).
+    pub fn run_3d_distributed<T: Real, K: Kernel<T, 3>, C: Communicator>(
+        &self,
+        kernel: K,
+        comm: C,
+    ) -> Result<PointSourceOutcome> {
+        self.run_3d_on(kernel, Distributed::new(comm))
+    }
+
+    /// The 2D case over the ranks of `comm` (as
+    /// [`run_3d_distributed`](Self::run_3d_distributed)).
+    pub fn run_2d_distributed<T: Real, K: Kernel<T, 2>, C: Communicator>(
+        &self,
+        kernel: K,
+        comm: C,
+    ) -> Result<PointSourceOutcome> {
+        self.run_2d_on(kernel, Distributed::new(comm))
+    }
+
+    fn run_3d_on<T: Real, K: Kernel<T, 3>, B: Domain<T, 3>>(
+        &self,
+        kernel: K,
+        domain: B,
+    ) -> Result<PointSourceOutcome> {
         self.validate(
             kernel
                 .support_radius(T::of(self.h_ratio * self.dx))
                 .as_f64(),
         )?;
         let exact = self.spherical_wave::<f64>()?;
-        self.simulate(kernel, self.spherical_wave::<T>()?, -1.0, |r, t| {
+        self.simulate(kernel, domain, self.spherical_wave::<T>()?, -1.0, |r, t| {
             exact.pressure(r, t)
         })
     }
 
-    /// Runs the 2D case in scalar `T` with `kernel`.
-    pub fn run_2d_with<T: Real, K: Kernel<T, 2>>(&self, kernel: K) -> Result<PointSourceOutcome> {
+    fn run_2d_on<T: Real, K: Kernel<T, 2>, B: Domain<T, 2>>(
+        &self,
+        kernel: K,
+        domain: B,
+    ) -> Result<PointSourceOutcome> {
         self.validate(
             kernel
                 .support_radius(T::of(self.h_ratio * self.dx))
                 .as_f64(),
         )?;
         let exact = self.cylindrical_wave::<f64>()?;
-        self.simulate(kernel, self.cylindrical_wave::<T>()?, -0.5, |r, t| {
-            exact.pressure(r, t)
-        })
+        self.simulate(
+            kernel,
+            domain,
+            self.cylindrical_wave::<T>()?,
+            -0.5,
+            |r, t| exact.pressure(r, t),
+        )
     }
 
-    fn simulate<T, const D: usize, K, S>(
+    fn simulate<T, const D: usize, K, B, S>(
         &self,
         kernel: K,
+        domain: B,
         source: S,
         decay_theory: f64,
         exact: impl Fn(f64, f64) -> f64,
@@ -308,6 +353,7 @@ impl PointSource {
     where
         T: Real,
         K: Kernel<T, D>,
+        B: Domain<T, D>,
         S: Source<T, D>,
     {
         let (dx, c0) = (self.dx, self.c0);
@@ -355,6 +401,7 @@ impl PointSource {
         match self.operators {
             Operators::Standard => self.run_scene(
                 kernel,
+                domain,
                 source,
                 LinearAcoustics::new(rho0, c0_t)?.with_linearisation(Linearisation::Strict),
                 particles,
@@ -364,6 +411,7 @@ impl PointSource {
             ),
             Operators::AdjointCorrected => self.run_scene(
                 kernel,
+                domain,
                 source,
                 AdjointCorrectedAcoustics::new(rho0, c0_t)?
                     .with_linearisation(Linearisation::Strict),
@@ -376,9 +424,10 @@ impl PointSource {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn run_scene<T, const D: usize, K, S, E>(
+    fn run_scene<T, const D: usize, K, B, S, E>(
         &self,
         kernel: K,
+        domain: B,
         source: S,
         equations: E,
         particles: Particles<T, D>,
@@ -389,6 +438,7 @@ impl PointSource {
     where
         T: Real,
         K: Kernel<T, D>,
+        B: Domain<T, D>,
         S: Source<T, D>,
         E: AcousticEquations<T, D> + Clone,
     {
@@ -417,6 +467,7 @@ impl PointSource {
         .search(CellList::new())
         .skin(T::zero())
         .stability_check(check)
+        .domain(domain)
         .build()?;
         // Microphones: fluid particles on the rays, by lattice index.
         let on_ray = |p: &[T; D]| -> Option<usize> {
@@ -428,7 +479,7 @@ impl PointSource {
             })
         };
         let mics: Vec<(usize, usize)> = (0..sim.particles().len())
-            .filter(|&i| sim.particles().role()[i] == Role::Fluid)
+            .filter(|&i| sim.particles().role()[i] == Role::Fluid && sim.owns(i))
             .filter_map(|i| on_ray(&sim.particles().x()[i]).map(|ray| (i, ray)))
             .collect();
         let mut times = Vec::new();
@@ -456,12 +507,28 @@ impl PointSource {
                 .sum::<f64>()
                 .sqrt()
         };
-        let mut microphones = Vec::with_capacity(mics.len());
+        // Every rank's microphones on every rank, in the scene's order.
+        let mut mine = Vec::with_capacity(5 * mics.len());
         for (s, &(i, ray)) in series.iter().zip(&mics) {
             let r = radius_of(i);
             let exact_series: Vec<f64> = times.iter().map(|&t| exact(r, t)).collect();
-            microphones.push((r, ray, refined_peak(s), refined_peak(&exact_series)));
+            let original = sim.original_indices()[i] as f64;
+            mine.extend([
+                original,
+                r,
+                ray as f64,
+                refined_peak(s),
+                refined_peak(&exact_series),
+            ]);
         }
+        let mut all: Vec<&[f64]> = Vec::new();
+        let gathered = sim.all_gather(&mine);
+        all.extend(gathered.chunks(5));
+        all.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let microphones: Vec<Microphone> = all
+            .iter()
+            .map(|m| (m[1], m[2] as usize, m[3], m[4]))
+            .collect();
         let in_range: Vec<&Microphone> = microphones
             .iter()
             .filter(|m| m.0 >= fit_range.0 && m.0 <= fit_range.1)
@@ -489,26 +556,43 @@ impl PointSource {
         let mut slice = Vec::new();
         let (mut num, mut den, mut edge_p) = (0.0, 0.0, 0.0f64);
         let original = sim.original_indices().to_vec();
-        for i in 0..sim.particles().len() {
+        for i in (0..sim.particles().len()).filter(|&i| sim.owns(i)) {
             let xi = sim.particles().x()[i];
             let p = sim.pressure(i).as_f64();
             if D < 3 || xi[2].as_f64().abs() < 0.25 * dx {
-                slice.push((xi[0].as_f64(), xi[1].as_f64(), p));
+                slice.push((original[i], xi[0].as_f64(), xi[1].as_f64(), p));
             }
             if sim.particles().role()[i] != Role::Fluid {
                 continue;
             }
             let r = radius_of(i);
+            // At the lattice radius of the key, whichever particle asks first.
+            let k = key[original[i]];
             let pe = *cache
-                .entry(key[original[i]])
-                .or_insert_with(|| exact(r, t_end));
+                .entry(k)
+                .or_insert_with(|| exact((k as f64).sqrt() * dx, t_end));
             num += (p - pe).powi(2);
             den += pe * pe;
             if r > domain_radius - margin {
                 edge_p = edge_p.max(p.abs());
             }
-            profile.push((r, p, pe));
+            profile.push((original[i], r, p, pe));
         }
+        let mut sums = [num, den];
+        sim.reduce(&mut sums, Reduce::Sum);
+        [num, den] = sums;
+        let mut edge = [edge_p];
+        sim.reduce(&mut edge, Reduce::Max);
+        edge_p = edge[0];
+        // The profile and the slice on rank 0, in the scene's order.
+        let profile = gathered_rows(&sim, &profile, |&(i, r, p, pe)| [i as f64, r, p, pe])
+            .into_iter()
+            .map(|row| (row[1], row[2], row[3]))
+            .collect();
+        let slice = gathered_rows(&sim, &slice, |&(i, x, y, p)| [i as f64, x, y, p])
+            .into_iter()
+            .map(|row| (row[1], row[2], row[3]))
+            .collect();
         if !(den > 0.0 && den.is_finite() && num.is_finite()) {
             return Err(Error::InvalidParameter {
                 name: "periods",
@@ -534,6 +618,31 @@ impl PointSource {
             warnings: sim.warnings(),
         })
     }
+}
+
+/// Rows of four values from every rank, on rank 0, sorted by their first value (the
+/// scene index); empty on the other ranks.
+fn gathered_rows<T, const D: usize, K, N, E, I, S, B, R>(
+    sim: &Simulation<T, D, K, N, E, I, S, B>,
+    rows: &[R],
+    flat: impl Fn(&R) -> [f64; 4],
+) -> Vec<[f64; 4]>
+where
+    T: Real,
+    K: Kernel<T, D>,
+    N: crate::neighbor::NeighborSearch<T, D>,
+    E: AcousticEquations<T, D>,
+    I: crate::integrator::Integrator<T, D>,
+    S: Source<T, D>,
+    B: Domain<T, D>,
+{
+    let values: Vec<f64> = rows.iter().flat_map(&flat).collect();
+    let Some(all) = sim.gather(&values) else {
+        return Vec::new();
+    };
+    let mut rows: Vec<[f64; 4]> = all.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    rows
 }
 
 /// The largest `|value|` of a sampled series, refined by the parabola through the
