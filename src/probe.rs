@@ -177,6 +177,57 @@ impl<T: Real, const D: usize> Probes<T, D> {
         }
     }
 
+    /// In a distributed run, where every rank records every probe from its own part
+    /// of the particles: on rank 0, the probes with each series from the rank that owns
+    /// its point ([`Simulation::point_owner`](crate::Simulation::point_owner)), the
+    /// series a one-process run records; `None` on the other ranks. For one process, a
+    /// copy. Every rank calls it, with the same probes and samples.
+    ///
+    /// A rank's part holds every particle within the kernel support of the points it
+    /// owns, and the observer sees the owners' current fields
+    /// ([`Simulation::run_with`](crate::Simulation::run_with)), so the owner's samples
+    /// are the serial ones.
+    pub fn gathered<K, N, E, I, S, B>(
+        &self,
+        sim: &crate::Simulation<T, D, K, N, E, I, S, B>,
+    ) -> Option<Self>
+    where
+        K: Kernel<T, D>,
+        N: crate::NeighborSearch<T, D>,
+        E: AcousticEquations<T, D>,
+        I: crate::Integrator<T, D>,
+        S: crate::Source<T, D>,
+        B: crate::Domain<T, D>,
+    {
+        let (rank, ranks) = sim.rank();
+        if ranks == 1 {
+            return Some(self.clone());
+        }
+        let n = self.points.len();
+        // [probe, its samples...] for every probe this rank owns.
+        let mut mine = Vec::new();
+        for (k, point) in self.points.iter().enumerate() {
+            if sim.point_owner(point) == rank {
+                mine.push(k as f64);
+                mine.extend(self.series(k).map(|v| v.as_f64()));
+            }
+        }
+        let all = sim.gather(&mine)?;
+        let samples_per_probe = self.times.len();
+        let mut samples = vec![T::nan(); self.samples.len()];
+        for chunk in all.chunks(samples_per_probe + 1) {
+            let k = chunk[0] as usize;
+            for (step, &v) in chunk[1..].iter().enumerate() {
+                samples[step * n + k] = T::of(v);
+            }
+        }
+        Some(Self {
+            points: self.points.clone(),
+            times: self.times.clone(),
+            samples,
+        })
+    }
+
     /// Sample times (s).
     pub fn times(&self) -> &[T] {
         &self.times

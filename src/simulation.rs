@@ -1178,6 +1178,15 @@ where
         }
     }
 
+    /// The rank whose part holds point `x` (m): where a probe at `x` is sampled (0 for
+    /// one process).
+    pub fn point_owner(&self, x: &[T; D]) -> usize {
+        self.system
+            .domain
+            .distribution_ref()
+            .map_or(0, |distribution| distribution.owner_of(x))
+    }
+
     /// Reduces `values` element-wise over the ranks of a distributed run (every rank
     /// calls it with the same length); leaves them as they are for one process. For
     /// sums and extremes over the owned particles ([`owns`](Self::owns)).
@@ -1338,6 +1347,10 @@ where
                     None => checked?,
                     Some(distribution) => distribution.agree(checked)?,
                 }
+            }
+            if observed {
+                // The observer sees the halo as the owners have it now.
+                self.system.refresh_halo();
             }
             let equations = &self.system.equations;
             let pressure = |drho: T| equations.pressure(drho);

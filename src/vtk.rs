@@ -9,7 +9,7 @@
 //! | `pressure` | `SCALARS` (the active scalars) | Pa |
 //! | `velocity` | `VECTORS` (3 components) | m/s |
 //! | `drho` | field array, 1 component | kg/m^D |
-//! | `role` | field array, integer | 0 fluid, 1 driven |
+//! | `role` | field array, integer | 0 fluid, 1 driven, 2 halo |
 //!
 //! (`drho` and `role` are field arrays because VTK's legacy reader reads only the first
 //! `SCALARS` of a file by default; checked with VTK 9.1's `vtkPolyDataReader`.)
@@ -18,6 +18,8 @@
 //! components; values are written as `f64` whatever `T`. [`VtkSeries`] writes numbered
 //! snapshots and a `.vtk.series` file (ParaView's JSON file-series format), which
 //! ParaView opens as one time-dependent data set with the physical times.
+//! [`write_vtk_parts`] writes a distributed run: each rank its own particles, rank 0
+//! a `.pvtk` file (VTK's partitioned legacy format) that ParaView opens as the whole.
 //!
 //! ```
 //! use sph_acoustics::{vtk::write_vtk, LinearAcoustics, Particles, Role};
@@ -146,6 +148,89 @@ pub fn write_vtk<T: Real, const D: usize, E: AcousticEquations<T, D>>(
         .map_err(|e| output_error(path, e))
 }
 
+/// Writes a simulation's particles as pieces, one a rank: `dir/NAME_RANK.vtk` with the
+/// particles this rank owns ([`Simulation::owns`](crate::Simulation::owns)), and on
+/// rank 0 `dir/NAME.pvtk`, VTK's partitioned legacy file (`vtkPDataSetReader`, the
+/// "Partitioned Legacy VTK" reader of ParaView), which names every piece: ParaView opens
+/// it as one data set. One process writes one piece and the `.pvtk` file. Returns the
+/// `.pvtk` path. Every rank calls it; when one fails to write, every rank returns an
+/// error ([`Error::Output`] there, [`Error::RankFailed`] elsewhere).
+pub fn write_vtk_parts<T, const D: usize, K, N, E, I, S, B>(
+    dir: impl AsRef<Path>,
+    name: &str,
+    sim: &crate::Simulation<T, D, K, N, E, I, S, B>,
+    title: &str,
+) -> Result<PathBuf>
+where
+    T: Real,
+    K: crate::Kernel<T, D>,
+    N: crate::NeighborSearch<T, D>,
+    E: AcousticEquations<T, D>,
+    I: crate::Integrator<T, D>,
+    S: crate::Source<T, D>,
+    B: crate::Domain<T, D>,
+{
+    let dir = dir.as_ref();
+    let (rank, ranks) = sim.rank();
+    let pvtk = dir.join(format!("{name}.pvtk"));
+    let written = (|| -> Result<()> {
+        plain_name(dir, name)?;
+        std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+        let owned: Vec<usize> = (0..sim.particles().len())
+            .filter(|&i| sim.owns(i))
+            .collect();
+        let part = sim.particles().select(&owned)?;
+        write_vtk(
+            dir.join(format!("{name}_{rank}.vtk")),
+            &part,
+            sim.equations(),
+            &format!("{title} (part {rank} of {ranks})"),
+        )?;
+        if rank == 0 {
+            let mut text = format!(
+                "<File version=\"pvtk-1.0\"\n      dataType=\"vtkPolyData\"\n      numberOfPieces=\"{ranks}\" >\n"
+            );
+            for piece in 0..ranks {
+                let _ = writeln!(text, "  <Piece fileName=\"{name}_{piece}.vtk\" />");
+            }
+            text.push_str("</File>\n");
+            std::fs::write(&pvtk, text).map_err(|e| output_error(&pvtk, e))?;
+        }
+        Ok(())
+    })();
+    // Every rank learns whether one failed.
+    let mut failed = [if written.is_err() {
+        rank as f64
+    } else {
+        f64::INFINITY
+    }];
+    sim.reduce(&mut failed, crate::distributed::Reduce::Min);
+    match written {
+        Err(error) => Err(error),
+        Ok(()) if failed[0].is_finite() => Err(Error::RankFailed {
+            rank: failed[0] as usize,
+            message: "could not write its VTK part".to_string(),
+        }),
+        Ok(()) => Ok(pvtk),
+    }
+}
+
+/// Refuses a file name stem that is not letters, digits, `_`, `-` or `.`.
+fn plain_name(dir: &Path, name: &str) -> Result<()> {
+    let plain = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if plain {
+        Ok(())
+    } else {
+        Err(output_error(
+            dir,
+            format!("name {name:?} must be letters, digits, '_', '-' or '.'"),
+        ))
+    }
+}
+
 /// A time series of snapshots in a folder: `NAME_000000.vtk`, `NAME_000001.vtk`, ... and
 /// `NAME.vtk.series`, the JSON list of files and times (s) that ParaView (5.5 and later)
 /// opens as one data set with a time axis. The series file is rewritten after every
@@ -177,16 +262,7 @@ impl VtkSeries {
     /// missing.
     pub fn new(dir: impl AsRef<Path>, name: &str) -> Result<Self> {
         let dir = dir.as_ref().to_path_buf();
-        let plain = !name.is_empty()
-            && name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
-        if !plain {
-            return Err(output_error(
-                &dir,
-                format!("series name {name:?} must be letters, digits, '_', '-' or '.'"),
-            ));
-        }
+        plain_name(&dir, name)?;
         std::fs::create_dir_all(&dir).map_err(|e| output_error(&dir, e))?;
         Ok(Self {
             dir,

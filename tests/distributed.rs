@@ -375,3 +375,66 @@ fn the_point_source_scene_runs_distributed_with_the_serial_numbers() {
         assert!(parts[1].profile.is_empty());
     }
 }
+
+#[test]
+fn probes_gathered_on_rank_0_are_the_serial_series() {
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let scene = || {
+        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            .driven(Region::cuboid([0.0, 0.0], [0.04, 0.2]).unwrap())
+            .builder(
+                strict(),
+                PlaneWave::new(
+                    1.0,
+                    2.0 * std::f64::consts::PI * 2000.0,
+                    340.0,
+                    1.2,
+                    [1.0, 0.0],
+                )
+                .unwrap(),
+                h,
+                0.1 * h / 340.0,
+            )
+            .unwrap()
+            .search(CellList::new())
+            // Its last stage updates drho after the last rate: the observer's refresh
+            // of the halo matters.
+            .integrator(PredictorCorrector::new())
+    };
+    // Points all along the strip: some next to the cuts between the slabs.
+    let points: Vec<[f64; 2]> = (0..40).map(|k| [0.05 + 0.0101 * k as f64, 0.1]).collect();
+    let serial = record(&mut scene().build().unwrap(), &points);
+    assert!(serial.series(5).any(|p| p.abs() > 0.1));
+    let gathered = ThreadRanks::run(3, |comm| {
+        let mut sim = scene().distributed(comm).build().unwrap();
+        let probes = record(&mut sim, &points);
+        probes.gathered(&sim)
+    })
+    .unwrap();
+    assert_eq!(gathered[0].as_ref(), Some(&serial));
+    assert!(gathered[1].is_none() && gathered[2].is_none());
+}
+
+/// Records `points` after every step of a run to 0.3 ms.
+fn record<K, N, E, I, S, B>(
+    sim: &mut Simulation<f64, 2, K, N, E, I, S, B>,
+    points: &[[f64; 2]],
+) -> Probes<f64, 2>
+where
+    K: Kernel<f64, 2>,
+    N: NeighborSearch<f64, 2>,
+    E: AcousticEquations<f64, 2>,
+    I: Integrator<f64, 2>,
+    S: Source<f64, 2>,
+    B: Domain<f64, 2>,
+{
+    let mut probes = Probes::new(points.to_vec()).unwrap();
+    sim.run_with(3e-4, |view| {
+        probes.record_view(view);
+        core::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    probes
+}

@@ -228,3 +228,50 @@ fn unwritable_paths_and_bad_names_are_errors() {
     ));
     std::fs::remove_dir_all(scratch("errors")).ok();
 }
+
+/// A distributed run writes one piece a rank and a `.pvtk` file naming them; the pieces
+/// hold every particle once, with the serial run's pressures.
+#[test]
+fn a_distributed_run_writes_pieces_and_a_pvtk_file() {
+    use sph_acoustics::distributed::ThreadRanks;
+    use sph_acoustics::vtk::write_vtk_parts;
+    let dir = scratch("parts");
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let scene = || {
+        let mut parts = LatticeScene::new(Region::cuboid([0.0, 0.0], [0.4, 0.1]).unwrap(), dx, 1.2)
+            .unwrap()
+            .parts(LinearAcoustics::new(1.2, 340.0).unwrap())
+            .unwrap();
+        parts.set_fields(|x: &[f64; 2]| (1e-4 * (-((x[0] - 0.2) / 0.03).powi(2)).exp(), [0.0; 2]));
+        parts
+            .into_builder(NoSource, h, 0.2 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    let mut serial = scene().build().unwrap();
+    serial.run(1e-4).unwrap();
+    let paths = ThreadRanks::run(3, |comm| {
+        let mut sim = scene().distributed(comm).build().unwrap();
+        sim.run(1e-4).unwrap();
+        write_vtk_parts(&dir, "snap", &sim, "parts").unwrap()
+    })
+    .unwrap();
+    assert!(paths.iter().all(|p| *p == dir.join("snap.pvtk")));
+    let pvtk = std::fs::read_to_string(dir.join("snap.pvtk")).unwrap();
+    assert!(pvtk.starts_with("<File version=\"pvtk-1.0\""), "{pvtk}");
+    assert!(pvtk.contains("numberOfPieces=\"3\""));
+    let mut pressures = Vec::new();
+    for rank in 0..3 {
+        assert!(pvtk.contains(&format!("<Piece fileName=\"snap_{rank}.vtk\" />")));
+        let part = piece(Vtk::import(dir.join(format!("snap_{rank}.vtk"))).unwrap());
+        pressures.extend(point_array(&part, "pressure"));
+    }
+    let mut expected: Vec<f64> = (0..serial.particles().len())
+        .map(|i| serial.pressure(i))
+        .collect();
+    pressures.sort_by(f64::total_cmp);
+    expected.sort_by(f64::total_cmp);
+    assert_eq!(pressures, expected);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -90,6 +90,7 @@ pub struct Distributed<C, B = Open> {
     margin: Option<f64>,
     memory_per_rank: f64,
     plan: RankPlan,
+    cuts: Option<SlabCuts>,
     /// Positions of the owned particles when the ranks were cut (moving particles only).
     x_at_cut: Vec<f64>,
     margin_in_force: f64,
@@ -117,6 +118,7 @@ impl<C: Communicator, B> Distributed<C, B> {
             margin: None,
             memory_per_rank: DEFAULT_MEMORY_PER_RANK,
             plan: RankPlan::default(),
+            cuts: None,
             x_at_cut: Vec::new(),
             margin_in_force: 0.0,
             send: Vec::new(),
@@ -283,11 +285,18 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
             }
         }
         self.plan = plan;
+        self.cuts = Some(cuts);
         Ok((local, original))
     }
 
     fn owned(&self) -> &[bool] {
         &self.plan.owned
+    }
+
+    fn owner_of(&self, x: &[T; D]) -> usize {
+        self.cuts
+            .as_ref()
+            .map_or(0, |cuts| cuts.owner(x[cuts.axis].as_f64()))
     }
 
     fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool) {

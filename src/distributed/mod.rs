@@ -86,6 +86,9 @@ pub trait Distribution<T: Real, const D: usize> {
     /// Whether each local particle is owned by this rank.
     fn owned(&self) -> &[bool];
 
+    /// The rank whose part holds point `x` (m): the one that samples a probe there.
+    fn owner_of(&self, x: &[T; D]) -> usize;
+
     /// Copies the owners' `drho` and `u` (and `x` with `positions`) into the halo.
     fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool);
 
