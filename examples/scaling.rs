@@ -104,6 +104,9 @@ struct Args {
     /// pair list and the particle arrays of large scenes then need far fewer TLB entries.
     #[arg(long)]
     huge_pages: bool,
+    /// Under `mpirun`: the sizes are per rank (N = size x ranks), for weak scaling.
+    #[arg(long)]
+    per_rank: bool,
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
@@ -338,6 +341,8 @@ struct Row {
     ranks: usize,
     /// Halo bytes the busiest rank sent per step (0 for one process).
     halo_bytes_per_step: f64,
+    /// The slowest rank's wall time in halo exchanges per step (s), over all timed runs.
+    halo_s_per_step: f64,
 }
 
 /// A lattice of about `n` particles in `D` dimensions with a standing wave.
@@ -532,6 +537,8 @@ where
     let traffic = sim.traffic();
     let bytes_per_step =
         ranks.max((traffic.bytes_sent() - traffic_before.bytes_sent()) as f64 / total_steps as f64);
+    let halo_s_per_step =
+        ranks.max((traffic.seconds - traffic_before.seconds) / total_steps as f64);
     let pairs = ranks.sum(sim.pairs().pair_count() as f64) as usize;
     Row {
         dim: D,
@@ -547,6 +554,7 @@ where
         ns_per_particle_step: step_s / n as f64 * 1e9,
         ranks: ranks.size(),
         halo_bytes_per_step: bytes_per_step,
+        halo_s_per_step,
     }
 }
 
@@ -756,7 +764,8 @@ fn run_dim<const D: usize>(args: &Args, ranks: &common::ranks::Ranks, rows: &mut
         runs: args.runs,
         ranks,
     };
-    for n in sizes(args.min_n, args.max_n) {
+    let scale = if args.per_rank { ranks.size() } else { 1 };
+    for n in sizes(args.min_n, args.max_n).into_iter().map(|n| n * scale) {
         // Every equation on the same scene, one after the other, so that their ratios
         // come from one process on one machine state.
         let mut linear_ns = None;
@@ -789,9 +798,10 @@ fn report(r: &Row, linear_ns_per_pair: Option<f64>) {
     };
     let halo = if r.ranks > 1 {
         format!(
-            " ranks={} halo_bytes_per_step={}",
+            " ranks={} halo_bytes_per_step={} halo_s_per_step={:.3e}",
             r.ranks,
-            common::sci(r.halo_bytes_per_step)
+            common::sci(r.halo_bytes_per_step),
+            r.halo_s_per_step
         )
     } else {
         String::new()

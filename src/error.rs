@@ -235,10 +235,9 @@ pub enum Error {
         limit: f64,
     },
 
-    /// Particles of a distributed run moved farther than the halo's margin allows, so
-    /// that a rank may miss a neighbour (moving particles do not yet migrate between
-    /// ranks).
-    #[error("a particle moved {} m from where the ranks were cut, more than half the halo margin of {} m (Distributed::margin)", Number(*distance), Number(*margin))]
+    /// A particle of a distributed run moved past the slab next to its own between two
+    /// steps, farther than migration to an adjacent rank can follow.
+    #[error("a particle moved {} m in one step, beyond the slab next to its own (the halo margin is {} m, Distributed::margin): a smaller dt or fewer ranks", Number(*distance), Number(*margin))]
     LeftHalo {
         /// The largest displacement (m).
         distance: f64,

@@ -36,6 +36,11 @@
 //! [`Region`]s. With the `vtk` feature, `vtk::write_vtk` and `vtk::VtkSeries`
 //! write particle snapshots that ParaView opens.
 //!
+//! [`distributed`] runs one scene over many ranks: give the builder
+//! [`SimulationBuilder::distributed`] a communicator (`MpiComm` with the `mpi` feature,
+//! [`distributed::ThreadRanks`] for threads) and each rank runs its slab, with the
+//! fields of the one-process run.
+//!
 //! [`stability`] knows each scheme's time-step limit: the builder refuses a `dt` above it
 //! ([`Error::TimeStepAboveLimit`]), runs stop on blow-up ([`Error::Unbounded`],
 //! [`Error::NonFinite`]); see `docs/stability.md`.

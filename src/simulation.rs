@@ -502,6 +502,8 @@ pub struct Simulation<
     /// Each fluid particle's nearest-neighbour distance (m) at the build, for the
     /// disorder of moving particles ([`Simulation::disorder`]); empty for fixed ones.
     nearest_at_build: Vec<f64>,
+    /// Distributed runs of moving particles: how often the particles changed ranks.
+    migrations: u64,
 }
 
 /// A [`Simulation`] of a lattice scene ([`LatticeScene::builder`](crate::LatticeScene::builder),
@@ -1019,6 +1021,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             growth,
             build_warnings,
             nearest_at_build,
+            migrations: 0,
         })
     }
 }
@@ -1225,6 +1228,12 @@ where
         all
     }
 
+    /// Distributed runs of moving particles: how many times the particles were handed
+    /// to the ranks whose slabs hold them now (0 for fixed particles and one process).
+    pub fn migrations(&self) -> u64 {
+        self.migrations
+    }
+
     /// The halo traffic this rank has sent (zero for one process).
     pub fn traffic(&self) -> crate::distributed::Traffic {
         self.system
@@ -1330,7 +1339,7 @@ where
                 self.system.catch_up();
             }
             if advects {
-                self.check_halo()?;
+                self.follow_particles()?;
             }
             if check {
                 let (step, time) = (self.steps, self.t.as_f64());
@@ -1399,9 +1408,12 @@ where
         Ok(stats)
     }
 
-    /// Distributed runs of moving particles: fails on every rank with
-    /// [`Error::LeftHalo`] once a particle has moved half the halo's margin.
-    fn check_halo(&self) -> Result<()> {
+    /// Distributed runs of moving particles: once a particle has moved half the halo's
+    /// margin since the ranks were last cut, every particle goes to the rank whose slab
+    /// holds it now and the halo is rebuilt from the current positions (the slabs stay
+    /// where they are). The local order stays the scene's, so the fields stay those of
+    /// the one-process run. Collective.
+    fn follow_particles(&mut self) -> Result<()> {
         let Some(distribution) = self.system.domain.distribution_ref() else {
             return Ok(());
         };
@@ -1410,12 +1422,41 @@ where
         };
         let mut worst = [moved];
         distribution.reduce(&mut worst, Reduce::Max);
-        if worst[0] > 0.5 * margin {
-            return Err(Error::LeftHalo {
-                distance: worst[0],
-                margin,
-            });
+        if worst[0] <= 0.5 * margin {
+            return Ok(());
         }
+        // What travels with each particle: its nearest-neighbour distance at the build
+        // and the rates the integrator carries to the next step.
+        let per = 1 + self.integrator.carried_per_particle();
+        let mut carried = Vec::with_capacity(per * self.system.particles.len());
+        for i in 0..self.system.particles.len() {
+            carried.push(self.nearest_at_build.get(i).copied().unwrap_or(f64::NAN));
+            self.integrator.carry(i, &mut carried);
+        }
+        let Some(distribution) = self.system.domain.distribution() else {
+            return Ok(());
+        };
+        let (particles, original, carried) = distribution.migrate(
+            &self.system.particles,
+            &self.original_indices,
+            &carried,
+            per,
+        )?;
+        self.system.particles = particles;
+        self.original_indices = original;
+        if !self.nearest_at_build.is_empty() {
+            self.nearest_at_build = carried.iter().step_by(per).copied().collect();
+        }
+        let rates: Vec<f64> = carried
+            .chunks(per)
+            .flat_map(|values| values[1..].iter().copied())
+            .collect();
+        if !self.integrator.adopt(self.system.particles.role(), &rates) {
+            self.integrator.reset();
+        }
+        self.system.rebuild_neighbors();
+        self.system.halo_moved = false;
+        self.migrations += 1;
         Ok(())
     }
 

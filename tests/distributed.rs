@@ -438,3 +438,84 @@ where
     .unwrap();
     probes
 }
+
+#[test]
+fn moving_particles_migrate_between_ranks_and_keep_the_serial_fields() {
+    let dx = 0.002;
+    let h = 1.3 * dx;
+    // A loud tone moves the particles by about 0.04 dx; the cuts between slabs fall on
+    // particles, which then cross them back and forth.
+    let scene = || {
+        let x: Vec<[f64; 1]> = (-10..400).map(|i| [i as f64 * dx]).collect();
+        let role = x
+            .iter()
+            .map(|x| {
+                if x[0] < 0.0 {
+                    Role::Driven
+                } else {
+                    Role::Fluid
+                }
+            })
+            .collect();
+        let particles = Particles::at_rest(x, 1.2 * dx, role).unwrap();
+        SimulationBuilder::new(
+            particles,
+            LinearAcoustics::new(1.2, 340.0).unwrap(),
+            PlaneWave::new(
+                200.0,
+                2.0 * std::f64::consts::PI * 1000.0,
+                340.0,
+                1.2,
+                [1.0],
+            )
+            .unwrap(),
+            h,
+            0.2 * h / 340.0,
+        )
+        .search(CellList::new())
+    };
+    let mut serial = scene().build().unwrap();
+    serial.run(2e-3).unwrap();
+    let expected = owned_fields(&serial);
+    // The predictor-corrector carries two rates a particle across the hand-over.
+    let pc = || scene().integrator(PredictorCorrector::new());
+    let mut serial_pc = pc().build().unwrap();
+    serial_pc.run(1e-3).unwrap();
+    let expected_pc = owned_fields(&serial_pc);
+    let parts = ThreadRanks::run(2, |comm| {
+        let mut sim = pc()
+            .domain(Distributed::new(comm).margin(1e-9))
+            .build()
+            .unwrap();
+        sim.run(1e-3).unwrap();
+        assert!(sim.migrations() > 10);
+        owned_fields(&sim)
+    })
+    .unwrap();
+    let mut joined: Fields<1> = parts.concat();
+    joined.sort_by_key(|f| f.0);
+    assert_eq!(joined, expected_pc);
+    for ranks in [2, 4] {
+        let parts = ThreadRanks::run(ranks, |comm| {
+            // A tiny margin: the particles migrate at every step that moves one.
+            let mut sim = scene()
+                .domain(Distributed::new(comm).margin(1e-9))
+                .build()
+                .unwrap();
+            sim.run(2e-3).unwrap();
+            (owned_fields(&sim), sim.migrations())
+        })
+        .unwrap();
+        assert!(
+            parts.iter().all(|p| p.1 > 10),
+            "{:?}",
+            parts.iter().map(|p| p.1).collect::<Vec<_>>()
+        );
+        let mut joined: Fields<1> = parts.iter().flat_map(|p| p.0.clone()).collect();
+        joined.sort_by_key(|f| f.0);
+        assert_eq!(joined.len(), expected.len());
+        for (a, b) in joined.iter().zip(&expected) {
+            assert_eq!(a, b, "{ranks} ranks: particle {} differs", a.0);
+        }
+    }
+}

@@ -245,6 +245,56 @@ fn checks(comm: &MpiComm) -> Result<(), String> {
         },
         3e-4
     );
+    // Moving particles handed between the ranks at every step.
+    {
+        let dx = 0.002;
+        let h = 1.3 * dx;
+        let scene = || {
+            let x: Vec<[f64; 1]> = (-10..400).map(|i| [i as f64 * dx]).collect();
+            let role = x
+                .iter()
+                .map(|x| {
+                    if x[0] < 0.0 {
+                        Role::Driven
+                    } else {
+                        Role::Fluid
+                    }
+                })
+                .collect();
+            SimulationBuilder::new(
+                Particles::at_rest(x, 1.2 * dx, role).unwrap(),
+                LinearAcoustics::new(1.2, 340.0).unwrap(),
+                PlaneWave::new(
+                    200.0,
+                    2.0 * std::f64::consts::PI * 1000.0,
+                    340.0,
+                    1.2,
+                    [1.0],
+                )
+                .unwrap(),
+                h,
+                0.2 * h / 340.0,
+            )
+            .search(CellList::new())
+        };
+        let mut sim = scene()
+            .domain(Distributed::new(comm).margin(1e-9))
+            .build()
+            .expect("a valid scene");
+        sim.run(1e-3).expect("a stable run");
+        if let Some(rows) = gathered(comm, &sim) {
+            let mut serial = scene().build().expect("a valid scene");
+            serial.run(1e-3).expect("a stable run");
+            if rows != serial_rows(&serial) {
+                return Err(format!("1d migrating: {} ranks differ", comm.size()));
+            }
+            println!(
+                "mpi_ranks: 1d migrating on {} ranks bitwise equal ({} hand-overs)",
+                comm.size(),
+                sim.migrations()
+            );
+        }
+    }
     // Errors reach every rank.
     let small = |courant: f64| {
         let h = 1.3 * dx;

@@ -94,6 +94,10 @@ pub struct Distributed<C, B = Open> {
     /// Positions of the owned particles when the ranks were cut (moving particles only).
     x_at_cut: Vec<f64>,
     margin_in_force: f64,
+    /// The halo width in force (m).
+    width: f64,
+    /// Whether the particles move (the displacement is checked, and they migrate).
+    moving: bool,
     send: Vec<f64>,
     receive: Vec<f64>,
     send_ranges: Vec<(usize, Range<usize>)>,
@@ -121,6 +125,8 @@ impl<C: Communicator, B> Distributed<C, B> {
             cuts: None,
             x_at_cut: Vec::new(),
             margin_in_force: 0.0,
+            width: 0.0,
+            moving: false,
             send: Vec::new(),
             receive: Vec::new(),
             send_ranges: Vec::new(),
@@ -135,9 +141,11 @@ impl<C: Communicator, B> Distributed<C, B> {
         self
     }
 
-    /// The extra halo width (m) for moving particles: a run fails with
-    /// [`Error::LeftHalo`] once a particle has moved half of it from where the ranks
-    /// were cut. Default: 0 for fixed particles, `h / 2` for moving ones.
+    /// The extra halo width (m) for moving particles: once a particle has moved half of
+    /// it since the ranks were last cut, the particles migrate to the ranks whose slabs
+    /// hold them now and the halo is rebuilt ([`Simulation::migrations`](crate::Simulation::migrations)
+    /// counts it). Default: 0 for fixed particles, `h / 2` for moving ones (a wider
+    /// margin migrates less often and exchanges more).
     pub fn margin(mut self, margin: f64) -> Self {
         self.margin = Some(margin);
         self
@@ -278,6 +286,8 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         )?;
         let original = plan.local.iter().map(|&i| original[i]).collect();
         self.margin_in_force = margin;
+        self.width = width;
+        self.moving = moving.is_some();
         self.x_at_cut.clear();
         if moving.is_some() {
             for (p, _) in local.x().iter().zip(&plan.owned).filter(|(_, &o)| o) {
@@ -300,6 +310,7 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
     }
 
     fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool) {
+        let start = std::time::Instant::now();
         let per = if positions { 2 * D + 1 } else { D + 1 };
         let fields = particles.fields_mut();
         self.send.clear();
@@ -348,6 +359,7 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         self.traffic.exchanges += 1;
         self.traffic.values_sent += self.send.len() as u64;
         self.traffic.messages_sent += self.send_ranges.len() as u64;
+        self.traffic.seconds += start.elapsed().as_secs_f64();
     }
 
     fn reduce(&self, values: &mut [f64], op: Reduce) {
@@ -400,7 +412,7 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
     }
 
     fn displacement(&self, particles: &Particles<T, D>) -> Option<(f64, f64)> {
-        if self.x_at_cut.is_empty() {
+        if !self.moving {
             return None;
         }
         let mut worst = 0.0f64;
@@ -418,5 +430,182 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
 
     fn traffic(&self) -> Traffic {
         self.traffic
+    }
+
+    fn migrate(
+        &mut self,
+        particles: &Particles<T, D>,
+        original: &[usize],
+        carried: &[f64],
+        per: usize,
+    ) -> Result<(Particles<T, D>, Vec<usize>, Vec<f64>)> {
+        let rank = self.comm.rank();
+        let Some(cuts) = self.cuts.clone() else {
+            return Ok((particles.clone(), original.to_vec(), carried.to_vec()));
+        };
+        let peers = cuts.adjacent(rank);
+        let x = particles.x();
+        let record = |i: usize, out: &mut Vec<f64>| {
+            out.push(self.plan.local[i] as f64);
+            out.push(original[i] as f64);
+            out.push(match particles.role()[i] {
+                Role::Driven => 1.0,
+                _ => 0.0,
+            });
+            out.push(particles.mass()[i].as_f64());
+            out.push(particles.drho()[i].as_f64());
+            out.extend(particles.u()[i].iter().map(|v| v.as_f64()));
+            out.extend(x[i].iter().map(|v| v.as_f64()));
+            match carried.get(i * per..(i + 1) * per) {
+                Some(values) => out.extend_from_slice(values),
+                None => out.extend(core::iter::repeat(f64::NAN).take(per)),
+            }
+        };
+        let len = 5 + 2 * D + per;
+        // Round 1: owned particles whose slab changed go to its rank (an adjacent one).
+        let mut kept = Vec::new();
+        let mut outgoing: Vec<Vec<f64>> = vec![Vec::new(); peers.len()];
+        let mut lost = None;
+        for i in (0..particles.len()).filter(|&i| self.plan.owned[i]) {
+            let owner = cuts.owner(x[i][cuts.axis].as_f64());
+            if owner == rank {
+                record(i, &mut kept);
+            } else if let Some(k) = peers.iter().position(|&q| q == owner) {
+                record(i, &mut outgoing[k]);
+            } else {
+                lost = Some(cuts.distance(x[i][cuts.axis].as_f64(), rank));
+            }
+        }
+        self.agree(match lost {
+            Some(distance) => Err(Error::LeftHalo {
+                distance,
+                margin: self.margin_in_force,
+            }),
+            None => Ok(()),
+        })?;
+        let arrived = self.trade(&peers, &outgoing);
+        let mut owned: Vec<f64> = kept;
+        for part in &arrived {
+            owned.extend_from_slice(part);
+        }
+        // Round 2: every owned particle within the halo width of a peer's slab, to it.
+        let mut halo_out: Vec<Vec<f64>> = vec![Vec::new(); peers.len()];
+        for r in owned.chunks(len) {
+            let s = r[5 + D + cuts.axis];
+            for (k, &q) in peers.iter().enumerate() {
+                if cuts.distance(s, q) < self.width {
+                    halo_out[k].extend_from_slice(r);
+                }
+            }
+        }
+        let halo_in = self.trade(&peers, &halo_out);
+        // The new part, in the scene's order: (record, owner).
+        let mut rows: Vec<(&[f64], Option<usize>)> = owned.chunks(len).map(|r| (r, None)).collect();
+        for (k, part) in halo_in.iter().enumerate() {
+            rows.extend(part.chunks(len).map(|r| (r, Some(peers[k]))));
+        }
+        rows.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]));
+        let n = rows.len();
+        let mut plan = RankPlan {
+            local: Vec::with_capacity(n),
+            owned: Vec::with_capacity(n),
+            sends: peers.iter().map(|&q| (q, Vec::new())).collect(),
+            receives: peers.iter().map(|&q| (q, Vec::new())).collect(),
+        };
+        let (mut xs, mut us, mut drho, mut mass, mut role) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        let mut originals = Vec::with_capacity(n);
+        let mut carried_out = Vec::with_capacity(n);
+        for (local, (r, from)) in rows.iter().enumerate() {
+            let driven = r[2] == 1.0;
+            plan.local.push(r[0] as usize);
+            plan.owned.push(from.is_none());
+            originals.push(r[1] as usize);
+            mass.push(T::of(r[3]));
+            drho.push(T::of(r[4]));
+            us.push(core::array::from_fn(|a| T::of(r[5 + a])));
+            xs.push(core::array::from_fn(|a| T::of(r[5 + D + a])));
+            carried_out.extend_from_slice(&r[5 + 2 * D..]);
+            role.push(match (driven, from) {
+                (true, _) => Role::Driven,
+                (false, None) => Role::Fluid,
+                (false, Some(_)) => Role::Halo,
+            });
+            if driven {
+                continue;
+            }
+            match from {
+                None => {
+                    let s = r[5 + D + cuts.axis];
+                    for (q, list) in plan.sends.iter_mut() {
+                        if cuts.distance(s, *q) < self.width {
+                            list.push(local as u32);
+                        }
+                    }
+                }
+                Some(owner) => {
+                    if let Some((_, list)) = plan.receives.iter_mut().find(|(q, _)| q == owner) {
+                        list.push(local as u32);
+                    }
+                }
+            }
+        }
+        plan.sends.retain(|(_, list)| !list.is_empty());
+        plan.receives.retain(|(_, list)| !list.is_empty());
+        let part = Particles::new(xs, us, drho, mass, role)?;
+        self.x_at_cut.clear();
+        for (p, _) in part.x().iter().zip(&plan.owned).filter(|(_, &o)| o) {
+            self.x_at_cut.extend(p.iter().map(|v| v.as_f64()));
+        }
+        self.plan = plan;
+        Ok((part, originals, carried_out))
+    }
+}
+
+impl<C: Communicator, B> Distributed<C, B> {
+    /// Sends `outgoing[k]` to `peers[k]` and returns what each peer sent: the lengths
+    /// first, then the values.
+    fn trade(&self, peers: &[usize], outgoing: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let counts: Vec<f64> = outgoing.iter().map(|o| o.len() as f64).collect();
+        let ranges: Vec<(usize, Range<usize>)> = peers
+            .iter()
+            .enumerate()
+            .map(|(k, &q)| (q, k..k + 1))
+            .collect();
+        let mut incoming_counts = vec![0.0; peers.len()];
+        self.comm
+            .exchange(&counts, &ranges, &mut incoming_counts, &ranges);
+        let send: Vec<f64> = outgoing.concat();
+        let mut at = 0;
+        let sends: Vec<(usize, Range<usize>)> = peers
+            .iter()
+            .zip(outgoing)
+            .map(|(&q, o)| {
+                let range = at..at + o.len();
+                at += o.len();
+                (q, range)
+            })
+            .collect();
+        let mut at = 0;
+        let receives: Vec<(usize, Range<usize>)> = peers
+            .iter()
+            .zip(&incoming_counts)
+            .map(|(&q, &c)| {
+                let range = at..at + c as usize;
+                at += c as usize;
+                (q, range)
+            })
+            .collect();
+        let mut receive = vec![0.0; at];
+        self.comm.exchange(&send, &sends, &mut receive, &receives);
+        receives
+            .iter()
+            .map(|(_, range)| receive[range.clone()].to_vec())
+            .collect()
     }
 }

@@ -37,8 +37,8 @@ use crate::scalar::Real;
 /// The longest error message a failing rank passes to the others (bytes).
 pub const RANK_MESSAGE_BYTES: usize = 256;
 
-/// What a rank has sent in halo exchanges since its build.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// What a rank has sent in halo exchanges since its build, and the time they took.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Traffic {
     /// Halo exchanges (one before every rate evaluation).
     pub exchanges: u64,
@@ -46,6 +46,9 @@ pub struct Traffic {
     pub messages_sent: u64,
     /// Values sent (each 8 bytes, an `f64`).
     pub values_sent: u64,
+    /// Wall time in the exchanges (s): packing, the messages (waiting for the peers
+    /// included) and unpacking.
+    pub seconds: f64,
 }
 
 impl Traffic {
@@ -110,4 +113,16 @@ pub trait Distribution<T: Real, const D: usize> {
 
     /// The halo traffic so far.
     fn traffic(&self) -> Traffic;
+
+    /// Moving particles: gives each particle to the rank whose slab now holds it and
+    /// rebuilds the halo from the current positions; returns the new part in the
+    /// scene's order, its scene indices (`original` of each particle carried along) and
+    /// the `carried` values (`per` a particle, carried along too). Collective.
+    fn migrate(
+        &mut self,
+        particles: &Particles<T, D>,
+        original: &[usize],
+        carried: &[f64],
+        per: usize,
+    ) -> Result<(Particles<T, D>, Vec<usize>, Vec<f64>)>;
 }

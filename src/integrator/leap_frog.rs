@@ -91,6 +91,42 @@ impl<T: Real, const D: usize> Integrator<T, D> for LeapFrog<T, D> {
         self.acceleration_valid = false;
     }
 
+    /// The velocity rate of the end of the last step.
+    fn carried_per_particle(&self) -> usize {
+        D
+    }
+
+    fn carry(&self, i: usize, out: &mut Vec<f64>) {
+        match self.du_dt.get(i) {
+            Some(rate) if self.acceleration_valid => out.extend(rate.iter().map(|v| v.as_f64())),
+            _ => out.extend([f64::NAN; D]),
+        }
+    }
+
+    fn adopt(&mut self, role: &[crate::particles::Role], values: &[f64]) -> bool {
+        let n = role.len();
+        if !self.acceleration_valid || values.len() != n * D {
+            return false;
+        }
+        let fluid = |i: usize| role[i] == crate::particles::Role::Fluid;
+        if (0..n).any(|i| fluid(i) && values[i * D..(i + 1) * D].iter().any(|v| v.is_nan())) {
+            return false;
+        }
+        self.du_dt.clear();
+        self.du_dt.extend(values.chunks(D).map(|v| {
+            core::array::from_fn(|k| {
+                if v[k].is_nan() {
+                    T::zero()
+                } else {
+                    T::of(v[k])
+                }
+            })
+        }));
+        ensure_len(&mut self.ddrho_dt, n, T::zero());
+        fluid_runs(role, &mut self.fluid);
+        true
+    }
+
     /// Neutral (`|G| = 1`) for `omega dt <= 2`, unstable beyond:
     /// [`leap_frog_amplification`](crate::stability::leap_frog_amplification).
     fn amplification(&self, omega_dt: f64) -> Option<f64> {

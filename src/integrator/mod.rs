@@ -145,6 +145,32 @@ pub trait Integrator<T: Real, const D: usize> {
         let _ = omega_dt;
         None
     }
+
+    /// How many values a particle the integrator carries from one step to the next
+    /// (the rates it reuses): what travels with a particle that a distributed run hands
+    /// to another rank ([`carry`](Self::carry), [`adopt`](Self::adopt)). 0, the default,
+    /// for an integrator that carries none or cannot hand them over: the simulation then
+    /// [`reset`](Self::reset)s it after such a hand-over, and its next step recomputes
+    /// the rates (at that step's time, whose last bit can differ from the end time of
+    /// the step before).
+    fn carried_per_particle(&self) -> usize {
+        0
+    }
+
+    /// Appends the [`carried_per_particle`](Self::carried_per_particle) values of
+    /// particle `i` to `out` (NaN where it holds none yet).
+    fn carry(&self, i: usize, out: &mut Vec<f64>) {
+        let _ = (i, out);
+    }
+
+    /// Takes up the carried values of a new set of particles with roles `role`, in
+    /// order, [`carried_per_particle`](Self::carried_per_particle) each; `false` when it
+    /// cannot (a value missing where a fluid particle needs one), and the caller then
+    /// resets it.
+    fn adopt(&mut self, role: &[crate::particles::Role], values: &[f64]) -> bool {
+        let _ = (role, values);
+        false
+    }
 }
 
 /// Writes into `runs` the ranges of consecutive [`Role::Fluid`](crate::Role::Fluid)

@@ -103,6 +103,44 @@ impl<T: Real, const D: usize> Integrator<T, D> for PredictorCorrector<T, D> {
         self.rates_valid = false;
     }
 
+    /// The half-step rates of the last step: `du/dt` and `d drho/dt`.
+    fn carried_per_particle(&self) -> usize {
+        D + 1
+    }
+
+    fn carry(&self, i: usize, out: &mut Vec<f64>) {
+        match (self.du_dt.get(i), self.ddrho_dt.get(i)) {
+            (Some(du), Some(ddrho)) if self.rates_valid => {
+                out.extend(du.iter().map(|v| v.as_f64()));
+                out.push(ddrho.as_f64());
+            }
+            _ => out.extend(core::iter::repeat(f64::NAN).take(D + 1)),
+        }
+    }
+
+    fn adopt(&mut self, role: &[crate::particles::Role], values: &[f64]) -> bool {
+        let n = role.len();
+        let per = D + 1;
+        if !self.rates_valid || values.len() != n * per {
+            return false;
+        }
+        let fluid = |i: usize| role[i] == crate::particles::Role::Fluid;
+        if (0..n).any(|i| fluid(i) && values[i * per..(i + 1) * per].iter().any(|v| v.is_nan())) {
+            return false;
+        }
+        let of = |v: f64| if v.is_nan() { T::zero() } else { T::of(v) };
+        self.du_dt.clear();
+        self.ddrho_dt.clear();
+        for v in values.chunks(per) {
+            self.du_dt.push(core::array::from_fn(|k| of(v[k])));
+            self.ddrho_dt.push(of(v[D]));
+        }
+        ensure_len(&mut self.u_start, n, [T::zero(); D]);
+        ensure_len(&mut self.drho_start, n, T::zero());
+        fluid_runs(role, &mut self.fluid);
+        true
+    }
+
     /// Above one for every `omega dt > 0` (`1 + (omega dt)^4 / 4` for small steps):
     /// [`predictor_corrector_amplification`](crate::stability::predictor_corrector_amplification).
     fn amplification(&self, omega_dt: f64) -> Option<f64> {
