@@ -5,6 +5,9 @@
 //! every error reaches every rank (none waits for a rank that stopped). The same checks
 //! run over MPI in `tests/mpi_ranks.rs` (feature `mpi`, launched by `mpirun`).
 
+mod common;
+
+use common::pulse;
 use sph_acoustics::distributed::{Distributed, ThreadRanks};
 use sph_acoustics::lattice::{LatticeScene, Region};
 use sph_acoustics::*;
@@ -73,42 +76,9 @@ macro_rules! check_ranks {
     }};
 }
 
-fn pulse<const D: usize>(x: &[f64; D], centre: [f64; D], width: f64) -> f64 {
-    let r2: f64 = (0..D).map(|k| (x[k] - centre[k]).powi(2)).sum();
-    1e-3 * (-r2 / (width * width)).exp()
-}
-
-fn strict() -> LinearAcoustics<f64> {
-    LinearAcoustics::new(1.2, 340.0)
-        .unwrap()
-        .with_linearisation(Linearisation::Strict)
-}
-
 #[test]
 fn a_driven_2d_strip_matches_the_serial_run_bitwise() {
-    let dx = 0.01;
-    let h = 1.3 * dx;
-    let scene = || {
-        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(), dx, 1.2)
-            .unwrap()
-            .driven(Region::cuboid([0.0, 0.0], [0.04, 0.2]).unwrap())
-            .builder(
-                strict(),
-                PlaneWave::new(
-                    1.0,
-                    2.0 * std::f64::consts::PI * 2000.0,
-                    340.0,
-                    1.2,
-                    [1.0, 0.0],
-                )
-                .unwrap(),
-                h,
-                0.3 * h / 340.0,
-            )
-            .unwrap()
-            .search(CellList::new())
-    };
-    check_ranks!(2, scene, 4e-4);
+    check_ranks!(2, || common::driven_strip_2d(0.3), 4e-4);
 }
 
 #[test]
@@ -134,119 +104,25 @@ fn corrected_operators_walls_and_sponges_match_bitwise_in_2d() {
 
 #[test]
 fn a_periodic_box_across_ranks_matches_bitwise() {
-    let dx = 0.01;
-    let h = 1.5 * dx;
-    let scene = || {
-        let mut parts =
-            LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.12]).unwrap(), dx, 1.2)
-                .unwrap()
-                .periodic([true, true])
-                .parts(strict())
-                .unwrap();
-        // A pulse across the box's seam: it travels through the periodic boundary.
-        parts.set_fields(|x| (pulse(x, [0.02, 0.06], 0.03), [0.0; 2]));
-        parts
-            .into_builder(NoSource, h, 0.3 * h / 340.0)
-            .unwrap()
-            .search(CellList::new())
-    };
-    check_ranks!(2, scene, 3e-4);
+    check_ranks!(2, common::periodic_box_2d, 3e-4);
 }
 
 #[test]
 fn a_3d_box_with_corrected_operators_matches_bitwise() {
-    let dx = 0.01;
-    let h = 1.3 * dx;
-    let scene = || {
-        let mut parts = LatticeScene::new(
-            Region::cuboid([0.0, 0.0, 0.0], [0.32, 0.06, 0.06]).unwrap(),
-            dx,
-            1.2,
-        )
-        .unwrap()
-        .parts(AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap())
-        .unwrap();
-        parts.set_fields(|x| (pulse(x, [0.06, 0.04, 0.04], 0.02), [0.0; 3]));
-        parts
-            .into_builder(NoSource, h, 0.3 * h / 340.0)
-            .unwrap()
-            .search(CellList::new())
-    };
-    check_ranks!(3, scene, 1e-4);
+    check_ranks!(3, common::corrected_box_3d, 1e-4);
 }
 
 #[test]
 fn moving_particles_of_the_paper_scheme_match_bitwise_in_1d() {
-    let dx = 0.002;
-    let h = 1.3 * dx;
-    let scene = || {
-        let x: Vec<[f64; 1]> = (-10..400).map(|i| [i as f64 * dx]).collect();
-        let role = x
-            .iter()
-            .map(|x| {
-                if x[0] < 0.0 {
-                    Role::Driven
-                } else {
-                    Role::Fluid
-                }
-            })
-            .collect();
-        let particles = Particles::at_rest(x, 1.2 * dx, role).unwrap();
-        // The paper's linearisation advects the particles; a loud tone moves them.
-        SimulationBuilder::new(
-            particles,
-            LinearAcoustics::new(1.2, 340.0).unwrap(),
-            PlaneWave::new(
-                200.0,
-                2.0 * std::f64::consts::PI * 1000.0,
-                340.0,
-                1.2,
-                [1.0],
-            )
-            .unwrap(),
-            h,
-            0.2 * h / 340.0,
-        )
-        .search(CellList::new())
-    };
-    check_ranks!(1, scene, 1e-3);
-}
-
-/// A 2D box of `nx` by 20 particles with a pulse, for the error tests.
-fn small_box(
-    nx: usize,
-    dt_fraction_of_h: f64,
-) -> SimulationBuilder<
-    f64,
-    2,
-    CubicSpline,
-    CellList,
-    LinearAcoustics<f64>,
-    LeapFrog<f64, 2>,
-    NoSource,
-    Open,
-> {
-    let dx = 0.01;
-    let h = 1.3 * dx;
-    let mut parts = LatticeScene::new(
-        Region::cuboid([0.0, 0.0], [nx as f64 * dx, 0.2]).unwrap(),
-        dx,
-        1.2,
-    )
-    .unwrap()
-    .parts(strict())
-    .unwrap();
-    parts.set_fields(|x| (pulse(x, [0.05, 0.1], 0.03), [0.0; 2]));
-    parts
-        .into_builder(NoSource, h, dt_fraction_of_h * h / 340.0)
-        .unwrap()
-        .search(CellList::new())
+    check_ranks!(1, common::moving_line_1d, 1e-3);
 }
 
 #[test]
 fn too_many_ranks_for_the_scene_fail_on_every_rank() {
-    let results =
-        ThreadRanks::run(8, |comm| small_box(6, 0.3).distributed(comm).build().err()).unwrap();
+    let results = ThreadRanks::run(8, |comm| {
+        common::small_box_2d(6, 0.3).distributed(comm).build().err()
+    })
+    .unwrap();
     for error in results {
         assert!(
             matches!(error, Some(Error::Decomposition { ranks: 8, .. })),
@@ -260,7 +136,10 @@ fn mismatched_scenes_fail_on_every_rank() {
     let results = ThreadRanks::run(2, |comm| {
         use sph_acoustics::distributed::Communicator;
         let courant = if comm.rank() == 1 { 0.2 } else { 0.3 };
-        small_box(40, courant).distributed(comm).build().err()
+        common::small_box_2d(40, courant)
+            .distributed(comm)
+            .build()
+            .err()
     })
     .unwrap();
     for error in results {
@@ -271,7 +150,7 @@ fn mismatched_scenes_fail_on_every_rank() {
 #[test]
 fn a_part_beyond_the_memory_limit_fails_on_every_rank() {
     let results = ThreadRanks::run(2, |comm| {
-        small_box(40, 0.3)
+        common::small_box_2d(40, 0.3)
             .domain(Distributed::new(comm).memory_per_rank(1e4))
             .build()
             .err()
@@ -284,8 +163,13 @@ fn a_part_beyond_the_memory_limit_fails_on_every_rank() {
 
 #[test]
 fn a_time_step_above_the_limit_fails_on_every_rank() {
-    let results =
-        ThreadRanks::run(2, |comm| small_box(40, 3.0).distributed(comm).build().err()).unwrap();
+    let results = ThreadRanks::run(2, |comm| {
+        common::small_box_2d(40, 3.0)
+            .distributed(comm)
+            .build()
+            .err()
+    })
+    .unwrap();
     for error in &results {
         assert!(
             matches!(
@@ -303,7 +187,7 @@ fn a_time_step_above_the_limit_fails_on_every_rank() {
 #[test]
 fn a_blow_up_stops_every_rank() {
     let results = ThreadRanks::run(2, |comm| {
-        let mut sim = small_box(40, 3.0)
+        let mut sim = common::small_box_2d(40, 3.0)
             .stability_check(StabilityCheck::Off)
             .distributed(comm)
             .build()
@@ -326,7 +210,10 @@ fn an_observer_stop_on_one_rank_stops_all() {
     let results = ThreadRanks::run(2, |comm| {
         use sph_acoustics::distributed::Communicator;
         let rank = comm.rank();
-        let mut sim = small_box(40, 0.3).distributed(comm).build().unwrap();
+        let mut sim = common::small_box_2d(40, 0.3)
+            .distributed(comm)
+            .build()
+            .unwrap();
         let stats = sim
             .run_with(1e-3, |view| {
                 if rank == 1 && view.step == 5 {
@@ -378,31 +265,9 @@ fn the_point_source_scene_runs_distributed_with_the_serial_numbers() {
 
 #[test]
 fn probes_gathered_on_rank_0_are_the_serial_series() {
-    let dx = 0.01;
-    let h = 1.3 * dx;
-    let scene = || {
-        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(), dx, 1.2)
-            .unwrap()
-            .driven(Region::cuboid([0.0, 0.0], [0.04, 0.2]).unwrap())
-            .builder(
-                strict(),
-                PlaneWave::new(
-                    1.0,
-                    2.0 * std::f64::consts::PI * 2000.0,
-                    340.0,
-                    1.2,
-                    [1.0, 0.0],
-                )
-                .unwrap(),
-                h,
-                0.1 * h / 340.0,
-            )
-            .unwrap()
-            .search(CellList::new())
-            // Its last stage updates drho after the last rate: the observer's refresh
-            // of the halo matters.
-            .integrator(PredictorCorrector::new())
-    };
+    // The predictor-corrector's last stage updates drho after the last rate: the
+    // observer's refresh of the halo matters.
+    let scene = || common::driven_strip_2d(0.1).integrator(PredictorCorrector::new());
     // Points all along the strip: some next to the cuts between the slabs.
     let points: Vec<[f64; 2]> = (0..40).map(|k| [0.05 + 0.0101 * k as f64, 0.1]).collect();
     let serial = record(&mut scene().build().unwrap(), &points);
@@ -441,39 +306,7 @@ where
 
 #[test]
 fn moving_particles_migrate_between_ranks_and_keep_the_serial_fields() {
-    let dx = 0.002;
-    let h = 1.3 * dx;
-    // A loud tone moves the particles by about 0.04 dx; the cuts between slabs fall on
-    // particles, which then cross them back and forth.
-    let scene = || {
-        let x: Vec<[f64; 1]> = (-10..400).map(|i| [i as f64 * dx]).collect();
-        let role = x
-            .iter()
-            .map(|x| {
-                if x[0] < 0.0 {
-                    Role::Driven
-                } else {
-                    Role::Fluid
-                }
-            })
-            .collect();
-        let particles = Particles::at_rest(x, 1.2 * dx, role).unwrap();
-        SimulationBuilder::new(
-            particles,
-            LinearAcoustics::new(1.2, 340.0).unwrap(),
-            PlaneWave::new(
-                200.0,
-                2.0 * std::f64::consts::PI * 1000.0,
-                340.0,
-                1.2,
-                [1.0],
-            )
-            .unwrap(),
-            h,
-            0.2 * h / 340.0,
-        )
-        .search(CellList::new())
-    };
+    let scene = common::moving_line_1d;
     let mut serial = scene().build().unwrap();
     serial.run(2e-3).unwrap();
     let expected = owned_fields(&serial);

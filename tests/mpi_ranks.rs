@@ -13,8 +13,9 @@
 use std::process::{Command, ExitCode};
 use std::time::{Duration, Instant};
 
+mod common;
+
 use sph_acoustics::distributed::{Communicator, Distributed, MpiComm};
-use sph_acoustics::lattice::{LatticeScene, Region};
 use sph_acoustics::*;
 
 /// The longest one `mpirun` may take before it is stopped (s).
@@ -135,17 +136,6 @@ where
     rows
 }
 
-fn pulse<const D: usize>(x: &[f64; D], centre: [f64; D], width: f64) -> f64 {
-    let r2: f64 = (0..D).map(|k| (x[k] - centre[k]).powi(2)).sum();
-    1e-3 * (-r2 / (width * width)).exp()
-}
-
-fn strict() -> LinearAcoustics<f64> {
-    LinearAcoustics::new(1.2, 340.0)
-        .unwrap()
-        .with_linearisation(Linearisation::Strict)
-}
-
 /// Compares a distributed run of `scene` with its serial run on rank 0; `Err` names
 /// the case that differs.
 macro_rules! compare {
@@ -178,134 +168,34 @@ macro_rules! compare {
 }
 
 fn checks(comm: &MpiComm) -> Result<(), String> {
-    let dx = 0.01;
     compare!(
         "2d driven strip",
         comm,
-        || {
-            let h = 1.3 * dx;
-            LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(), dx, 1.2)
-                .unwrap()
-                .driven(Region::cuboid([0.0, 0.0], [0.04, 0.2]).unwrap())
-                .builder(
-                    strict(),
-                    PlaneWave::new(
-                        1.0,
-                        2.0 * std::f64::consts::PI * 2000.0,
-                        340.0,
-                        1.2,
-                        [1.0, 0.0],
-                    )
-                    .unwrap(),
-                    h,
-                    0.3 * h / 340.0,
-                )
-                .unwrap()
-                .search(CellList::new())
-        },
+        || common::driven_strip_2d(0.3),
         4e-4
     );
-    compare!(
-        "3d corrected",
-        comm,
-        || {
-            let h = 1.3 * dx;
-            let mut parts = LatticeScene::new(
-                Region::cuboid([0.0, 0.0, 0.0], [0.32, 0.06, 0.06]).unwrap(),
-                dx,
-                1.2,
-            )
-            .unwrap()
-            .parts(AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap())
-            .unwrap();
-            parts.set_fields(|x| (pulse(x, [0.06, 0.03, 0.03], 0.02), [0.0; 3]));
-            parts
-                .into_builder(NoSource, h, 0.3 * h / 340.0)
-                .unwrap()
-                .search(CellList::new())
-        },
-        1e-4
-    );
-    compare!(
-        "2d periodic",
-        comm,
-        || {
-            let h = 1.5 * dx;
-            let mut parts =
-                LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.12]).unwrap(), dx, 1.2)
-                    .unwrap()
-                    .periodic([true, true])
-                    .parts(strict())
-                    .unwrap();
-            parts.set_fields(|x| (pulse(x, [0.02, 0.06], 0.03), [0.0; 2]));
-            parts
-                .into_builder(NoSource, h, 0.3 * h / 340.0)
-                .unwrap()
-                .search(CellList::new())
-        },
-        3e-4
-    );
+    compare!("3d corrected", comm, common::corrected_box_3d, 1e-4);
+    compare!("2d periodic", comm, common::periodic_box_2d, 3e-4);
     // Moving particles handed between the ranks at every step.
-    {
-        let dx = 0.002;
-        let h = 1.3 * dx;
-        let scene = || {
-            let x: Vec<[f64; 1]> = (-10..400).map(|i| [i as f64 * dx]).collect();
-            let role = x
-                .iter()
-                .map(|x| {
-                    if x[0] < 0.0 {
-                        Role::Driven
-                    } else {
-                        Role::Fluid
-                    }
-                })
-                .collect();
-            SimulationBuilder::new(
-                Particles::at_rest(x, 1.2 * dx, role).unwrap(),
-                LinearAcoustics::new(1.2, 340.0).unwrap(),
-                PlaneWave::new(
-                    200.0,
-                    2.0 * std::f64::consts::PI * 1000.0,
-                    340.0,
-                    1.2,
-                    [1.0],
-                )
-                .unwrap(),
-                h,
-                0.2 * h / 340.0,
-            )
-            .search(CellList::new())
-        };
-        let mut sim = scene()
-            .domain(Distributed::new(comm).margin(1e-9))
-            .build()
-            .expect("a valid scene");
-        sim.run(1e-3).expect("a stable run");
-        if let Some(rows) = gathered(comm, &sim) {
-            let mut serial = scene().build().expect("a valid scene");
-            serial.run(1e-3).expect("a stable run");
-            if rows != serial_rows(&serial) {
-                return Err(format!("1d migrating: {} ranks differ", comm.size()));
-            }
-            println!(
-                "mpi_ranks: 1d migrating on {} ranks bitwise equal ({} hand-overs)",
-                comm.size(),
-                sim.migrations()
-            );
+    let mut sim = common::moving_line_1d()
+        .domain(Distributed::new(comm).margin(1e-9))
+        .build()
+        .expect("a valid scene");
+    sim.run(1e-3).expect("a stable run");
+    if let Some(rows) = gathered(comm, &sim) {
+        let mut serial = common::moving_line_1d().build().expect("a valid scene");
+        serial.run(1e-3).expect("a stable run");
+        if rows != serial_rows(&serial) {
+            return Err(format!("1d migrating: {} ranks differ", comm.size()));
         }
+        println!(
+            "mpi_ranks: 1d migrating on {} ranks bitwise equal ({} hand-overs)",
+            comm.size(),
+            sim.migrations()
+        );
     }
     // Errors reach every rank.
-    let small = |courant: f64| {
-        let h = 1.3 * dx;
-        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.06, 0.2]).unwrap(), dx, 1.2)
-            .unwrap()
-            .parts(strict())
-            .unwrap()
-            .into_builder(NoSource, h, courant * h / 340.0)
-            .unwrap()
-            .search(CellList::new())
-    };
+    let small = |courant: f64| common::small_box_2d(6, courant);
     let size = comm.size();
     let thin = small(0.3)
         .domain(Distributed::new(comm).axis(0))
