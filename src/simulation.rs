@@ -656,11 +656,16 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         self,
         domain: B2,
     ) -> SimulationBuilder<T, D, K, N, E, I, S, B2> {
+        self.map_domain(|_| domain)
+    }
+
+    /// The builder with its domain replaced by `f(domain)`.
+    fn map_domain<B2>(self, f: impl FnOnce(B) -> B2) -> SimulationBuilder<T, D, K, N, E, I, S, B2> {
         SimulationBuilder {
             particles: self.particles,
             kernel: self.kernel,
             search: self.search,
-            domain,
+            domain: f(self.domain),
             equations: self.equations,
             integrator: self.integrator,
             source: self.source,
@@ -680,17 +685,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
     where
         B: Domain<T, D>,
     {
-        let domain = crate::distributed::Distributed::over(self.domain, comm);
-        SimulationBuilder {
-            particles: self.particles,
-            kernel: self.kernel,
-            search: self.search,
-            domain,
-            equations: self.equations,
-            integrator: self.integrator,
-            source: self.source,
-            settings: self.settings,
-        }
+        self.map_domain(|inner| crate::distributed::Distributed::over(inner, comm))
     }
 
     /// Verlet skin (m) added to the search radius; default `0.1 h`. Zero rebuilds the
