@@ -901,6 +901,8 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         )?;
         let mut domain = self.domain;
         let distributed = domain.distribution_ref().is_some();
+        // Distributed builds keep the whole scene until its checks have run on it.
+        let mut whole = None;
         let (particles, original_indices) = match domain.distribution() {
             None => {
                 crate::stability::guard::check_entries(
@@ -912,8 +914,8 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 let moving = self.equations.advects().then_some(self.settings.h);
                 let part = distribution
                     .decompose(
-                        particles,
-                        original_indices,
+                        &particles,
+                        &original_indices,
                         reach,
                         self.equations.halo_depth(),
                         moving,
@@ -924,6 +926,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                         crate::stability::guard::check_entries(entries).map(|_| part)
                     });
                 distribution.agree(part.as_ref().map(|_| ()).map_err(Clone::clone))?;
+                whole = Some(particles);
                 part?
             }
         };
@@ -979,7 +982,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 share_limit(distribution, dt, limit)
             }
         };
-        let scene = system.equations.check_scene(&system.particles, support, dt);
+        // The scene's checks see the whole scene on every rank (a moving source's path
+        // lies in one rank's part only).
+        let scene =
+            system
+                .equations
+                .check_scene(whole.as_ref().unwrap_or(&system.particles), support, dt);
+        drop(whole);
         match system.domain.distribution_ref() {
             None => scene?,
             Some(distribution) => distribution.agree(scene)?,

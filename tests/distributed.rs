@@ -352,3 +352,23 @@ fn moving_particles_migrate_between_ranks_and_keep_the_serial_fields() {
         }
     }
 }
+
+#[test]
+fn a_moving_source_runs_on_the_ranks_it_crosses_with_the_serial_fields() {
+    // A monopole moving at Mach 0.3 through a 2D box, across the cuts between slabs;
+    // the scene's checks (the path lies in the fluid) see the whole scene on every rank.
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let scene = || {
+        let parts = LatticeScene::new(Region::cuboid([0.0, 0.0], [0.6, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            .parts(common::strict())
+            .unwrap();
+        let tone = RampedTone::new(1e-3, 2.0 * std::f64::consts::PI * 2000.0, 2e-4).unwrap();
+        let path = SourcePath::new([0.15, 0.1], [0.3 * 340.0, 0.0], 1e-3).unwrap();
+        let source = MovingMonopole::new(parts.equations, tone, path, 0.05, 340.0).unwrap();
+        SimulationBuilder::new(parts.particles, source, NoSource, h, 0.3 * h / 340.0)
+            .search(CellList::new())
+    };
+    check_ranks!(2, scene, 1e-3);
+}

@@ -210,8 +210,8 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
 
     fn decompose(
         &mut self,
-        particles: Particles<T, D>,
-        original: Vec<usize>,
+        particles: &Particles<T, D>,
+        original: &[usize],
         reach: T,
         depth: usize,
         moving: Option<T>,

@@ -78,8 +78,8 @@ pub trait Distribution<T: Real, const D: usize> {
     /// would need more than the memory limit at `bytes_per_particle`.
     fn decompose(
         &mut self,
-        particles: Particles<T, D>,
-        original: Vec<usize>,
+        particles: &Particles<T, D>,
+        original: &[usize],
         reach: T,
         depth: usize,
         moving: Option<T>,
