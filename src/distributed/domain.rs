@@ -40,47 +40,40 @@ pub const DEFAULT_MEMORY_PER_RANK: f64 = 16.0 * (1u64 << 30) as f64;
 /// a time step from [`dt_fraction`](crate::SimulationBuilder::dt_fraction) with it.
 ///
 /// ```
-/// use sph_acoustics::distributed::{Distributed, ThreadRanks};
+/// use sph_acoustics::distributed::ThreadRanks;
 /// use sph_acoustics::*;
 ///
-/// // A 1D line of 200 fluid particles, driven at its left end, on one and on two ranks.
-/// let run = |domain_ranks: Option<&ThreadRanks>| -> Vec<(usize, f64)> {
+/// // A 1D line of 200 fluid particles, driven at its left end.
+/// let scene = || {
 ///     let dx = 0.01_f64;
 ///     let x: Vec<[f64; 1]> = (-8..200).map(|i| [i as f64 * dx]).collect();
 ///     let role = x.iter().map(|x| if x[0] < 0.0 { Role::Driven } else { Role::Fluid }).collect();
-///     let particles = Particles::at_rest(x, 1.2 * dx, role).unwrap();
-///     let builder = SimulationBuilder::new(
-///         particles,
+///     SimulationBuilder::new(
+///         Particles::at_rest(x, 1.2 * dx, role).unwrap(),
 ///         LinearAcoustics::new(1.2, 340.0).unwrap(),
 ///         PlaneWave::new(400.0, 1.0, 340.0, 1.2, [1.0]).unwrap(),
 ///         1.3 * dx,
 ///         0.2 * 1.3 * dx / 340.0,
 ///     )
-///     .search(CellList::new());
-///     let owned = |sim: &Simulation<f64, 1, _, _, _, _, _, _>, i: usize| sim.owns(i);
-///     match domain_ranks {
-///         None => {
-///             let mut sim = builder.build().unwrap();
-///             sim.run(1e-3).unwrap();
-///             (0..sim.particles().len()).map(|i| (sim.original_indices()[i], sim.particles().drho()[i])).collect()
-///         }
-///         Some(comm) => {
-///             let mut sim = builder.domain(Distributed::new(comm)).build().unwrap();
-///             sim.run(1e-3).unwrap();
-///             (0..sim.particles().len())
-///                 .filter(|&i| owned(&sim, i))
-///                 .map(|i| (sim.original_indices()[i], sim.particles().drho()[i]))
-///                 .collect()
-///         }
-///     }
+///     .search(CellList::new())
 /// };
-/// let serial = run(None);
-/// let parts = ThreadRanks::run(2, |comm| run(Some(comm))).unwrap();
-/// let mut joined: Vec<(usize, f64)> = parts.concat();
-/// joined.sort_by_key(|p| p.0);
-/// let mut serial = serial;
-/// serial.sort_by_key(|p| p.0);
-/// assert_eq!(joined, serial); // bitwise
+/// let mut serial = scene().build().unwrap();
+/// serial.run(1e-3).unwrap();
+/// // The same scene on two ranks: each returns (scene index, drho) of its own particles.
+/// let parts = ThreadRanks::run(2, |comm| {
+///     let mut sim = scene().distributed(comm).build().unwrap();
+///     sim.run(1e-3).unwrap();
+///     (0..sim.particles().len())
+///         .filter(|&i| sim.owns(i))
+///         .map(|i| (sim.original_indices()[i], sim.particles().drho()[i]))
+///         .collect::<Vec<_>>()
+/// })
+/// .unwrap();
+/// assert!(parts.iter().all(|part| !part.is_empty()));
+/// for (index, drho) in parts.concat() {
+///     let i = serial.original_indices().iter().position(|&o| o == index).unwrap();
+///     assert_eq!(drho, serial.particles().drho()[i]); // bitwise
+/// }
 /// ```
 #[derive(Debug)]
 pub struct Distributed<C, B = Open> {
