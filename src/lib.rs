@@ -101,7 +101,7 @@ pub use engine::{
     PairEngine, PairEquation, ParticleState, RowContext,
 };
 pub use equations::{
-    AcousticEquations, AdjointCorrectedAcoustics, CorrectedAcoustics, CorrectedSum,
+    AcousticEquations, AdjointCorrectedAcoustics, CorrectedAcoustics, CorrectedSum, HaloFields,
     LinearAcoustics, Linearisation, MediaAcoustics, Medium, Operators,
 };
 pub use error::{Error, Result};

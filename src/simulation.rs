@@ -322,15 +322,15 @@ where
         }
     }
 
-    /// Distributed runs: brings the halo to the owners' fields (and positions, when the
-    /// particles moved since the last refresh).
-    fn refresh_halo(&mut self) {
+    /// Distributed runs: brings the halo's `fields` to the owners' (and the positions,
+    /// when the particles moved since the last refresh).
+    fn refresh_halo(&mut self, fields: crate::equations::HaloFields) {
         if !self.live_halo {
             return;
         }
         let positions = self.halo_moved;
         if let Some(distribution) = self.domain.distribution() {
-            distribution.refresh(&mut self.particles, positions);
+            distribution.refresh(&mut self.particles, fields, positions);
         }
         if positions {
             self.halo_moved = false;
@@ -439,7 +439,7 @@ where
     }
 
     fn density_rate(&mut self, out: &mut [T]) -> u64 {
-        self.refresh_halo();
+        self.refresh_halo(self.equations.density_rate_reads());
         self.update_gradients();
         let context = PairContext {
             kernel: &self.kernel,
@@ -452,7 +452,7 @@ where
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
-        self.refresh_halo();
+        self.refresh_halo(self.equations.velocity_rate_reads());
         self.update_gradients();
         let context = PairContext {
             kernel: &self.kernel,
@@ -1363,7 +1363,7 @@ where
             }
             if observed {
                 // The observer sees the halo as the owners have it now.
-                self.system.refresh_halo();
+                self.system.refresh_halo(crate::equations::HaloFields::BOTH);
             }
             let equations = &self.system.equations;
             let pressure = |drho: T| equations.pressure(drho);

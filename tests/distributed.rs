@@ -372,3 +372,28 @@ fn a_moving_source_runs_on_the_ranks_it_crosses_with_the_serial_fields() {
     };
     check_ranks!(2, scene, 1e-3);
 }
+
+#[test]
+fn two_media_match_the_serial_run_bitwise() {
+    // A pulse in air meeting a denser, faster fluid across an interface at x = 0.3 m.
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let scene = || {
+        let media = MediaAcoustics::new(Medium::new(1.2, 340.0).unwrap())
+            .with_region(
+                Region::half_space([0.3, 0.0], [1.0, 0.0]).unwrap(),
+                Medium::new(3.0, 500.0).unwrap(),
+            )
+            .unwrap();
+        let mut parts = LatticeScene::new(Region::cuboid([0.0, 0.0], [0.6, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            .parts(media)
+            .unwrap();
+        parts.set_fields(|x| (pulse(x, [0.2, 0.1], 0.03), [0.0; 2]));
+        parts
+            .into_builder(NoSource, h, 0.2 * h / 500.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_ranks!(2, scene, 4e-4);
+}

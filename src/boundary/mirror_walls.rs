@@ -472,6 +472,14 @@ where
         self.inner.halo_depth()
     }
 
+    fn density_rate_reads(&self) -> crate::equations::HaloFields {
+        self.inner.density_rate_reads()
+    }
+
+    fn velocity_rate_reads(&self) -> crate::equations::HaloFields {
+        self.inner.velocity_rate_reads()
+    }
+
     /// Moves the walls to where their motion has them at `t` (s); `None` leaves them.
     fn set_time(&mut self, t: Option<T>) {
         if let Some(t) = t {

@@ -253,6 +253,14 @@ where
         self.inner.halo_depth()
     }
 
+    fn density_rate_reads(&self) -> crate::equations::HaloFields {
+        self.inner.density_rate_reads()
+    }
+
+    fn velocity_rate_reads(&self) -> crate::equations::HaloFields {
+        self.inner.velocity_rate_reads()
+    }
+
     /// `sigma_max dt <= 1` for every layer (the explicit damping's limit); then the
     /// inner equations' checks.
     fn check_scene(&self, particles: &crate::Particles<T, D>, support: T, dt: T) -> Result<()> {

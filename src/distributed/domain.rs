@@ -302,9 +302,15 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
             .map_or(0, |cuts| cuts.owner(x[cuts.axis].as_f64()))
     }
 
-    fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool) {
+    fn refresh(
+        &mut self,
+        particles: &mut Particles<T, D>,
+        which: crate::equations::HaloFields,
+        positions: bool,
+    ) {
         let start = std::time::Instant::now();
-        let per = if positions { 2 * D + 1 } else { D + 1 };
+        let per =
+            usize::from(which.drho) + if which.u { D } else { 0 } + if positions { D } else { 0 };
         let fields = particles.fields_mut();
         self.send.clear();
         self.send_ranges.clear();
@@ -312,8 +318,12 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
             let start = self.send.len();
             for &i in list {
                 let i = i as usize;
-                self.send.push(fields.drho[i].as_f64());
-                self.send.extend(fields.u[i].iter().map(|v| v.as_f64()));
+                if which.drho {
+                    self.send.push(fields.drho[i].as_f64());
+                }
+                if which.u {
+                    self.send.extend(fields.u[i].iter().map(|v| v.as_f64()));
+                }
                 if positions {
                     self.send.extend(fields.x[i].iter().map(|v| v.as_f64()));
                 }
@@ -337,13 +347,21 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         for (_, list) in &self.plan.receives {
             for &i in list {
                 let i = i as usize;
-                fields.drho[i] = T::of(self.receive[k]);
-                for a in 0..D {
-                    fields.u[i][a] = T::of(self.receive[k + 1 + a]);
+                let values = &self.receive[k..k + per];
+                let mut at = 0;
+                if which.drho {
+                    fields.drho[i] = T::of(values[0]);
+                    at = 1;
+                }
+                if which.u {
+                    for a in 0..D {
+                        fields.u[i][a] = T::of(values[at + a]);
+                    }
+                    at += D;
                 }
                 if positions {
                     for a in 0..D {
-                        fields.x[i][a] = T::of(self.receive[k + 1 + D + a]);
+                        fields.x[i][a] = T::of(values[at + a]);
                     }
                 }
                 k += per;

@@ -92,8 +92,13 @@ pub trait Distribution<T: Real, const D: usize> {
     /// The rank whose part holds point `x` (m): the one that samples a probe there.
     fn owner_of(&self, x: &[T; D]) -> usize;
 
-    /// Copies the owners' `drho` and `u` (and `x` with `positions`) into the halo.
-    fn refresh(&mut self, particles: &mut Particles<T, D>, positions: bool);
+    /// Copies the owners' `fields` (and `x` with `positions`) into the halo.
+    fn refresh(
+        &mut self,
+        particles: &mut Particles<T, D>,
+        fields: crate::equations::HaloFields,
+        positions: bool,
+    );
 
     /// Reduces `values` over the ranks, element-wise.
     fn reduce(&self, values: &mut [f64], op: crate::distributed::Reduce);

@@ -273,6 +273,14 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for CorrectedAcoustics<T> 
     fn advects(&self) -> bool {
         AcousticEquations::<T, D>::advects(&self.base)
     }
+
+    fn density_rate_reads(&self) -> super::HaloFields {
+        AcousticEquations::<T, D>::density_rate_reads(&self.base)
+    }
+
+    fn velocity_rate_reads(&self) -> super::HaloFields {
+        AcousticEquations::<T, D>::velocity_rate_reads(&self.base)
+    }
 }
 
 #[cfg(test)]

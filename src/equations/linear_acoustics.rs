@@ -213,4 +213,21 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for LinearAcoustics<T> {
     fn advects(&self) -> bool {
         self.linearisation == Linearisation::Paper
     }
+
+    /// The velocities, and the densities in the paper's linearisation (`rho_j = rho0 +
+    /// drho_j`).
+    fn density_rate_reads(&self) -> super::HaloFields {
+        super::HaloFields {
+            drho: self.linearisation == Linearisation::Paper,
+            u: true,
+        }
+    }
+
+    /// The pressures (and densities) only.
+    fn velocity_rate_reads(&self) -> super::HaloFields {
+        super::HaloFields {
+            drho: true,
+            u: false,
+        }
+    }
 }

@@ -335,6 +335,22 @@ impl<T: Real, const D: usize> AcousticEquations<T, D> for MediaAcoustics<T, D> {
         false
     }
 
+    /// The velocities only (every density factor is the reference density).
+    fn density_rate_reads(&self) -> super::HaloFields {
+        super::HaloFields {
+            drho: false,
+            u: true,
+        }
+    }
+
+    /// The density perturbations only.
+    fn velocity_rate_reads(&self) -> super::HaloFields {
+        super::HaloFields {
+            drho: true,
+            u: false,
+        }
+    }
+
     /// Refuses a particle inside regions of two different media: its medium would
     /// depend on the order the regions were added in.
     fn check_scene(&self, particles: &Particles<T, D>, support: T, dt: T) -> Result<()> {

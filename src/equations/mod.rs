@@ -25,6 +25,34 @@ pub use linear_acoustics::{LinearAcoustics, Linearisation};
 pub use media::{MediaAcoustics, Medium, MAX_MEDIA};
 pub use operators::Operators;
 
+/// Which fields of its neighbours a rate evaluation reads
+/// ([`AcousticEquations::density_rate_reads`], [`AcousticEquations::velocity_rate_reads`]):
+/// the halo of a distributed run carries only these before that evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HaloFields {
+    /// The density perturbation (and with it the pressure and, in the paper's
+    /// linearisation, the density).
+    pub drho: bool,
+    /// The velocity.
+    pub u: bool,
+}
+
+impl HaloFields {
+    /// Both fields.
+    pub const BOTH: Self = Self {
+        drho: true,
+        u: true,
+    };
+
+    /// Both fields where either is read.
+    pub fn or(self, other: Self) -> Self {
+        Self {
+            drho: self.drho || other.drho,
+            u: self.u || other.u,
+        }
+    }
+}
+
 use crate::engine::{Continuity, GeometryContext, Momentum, PairEquation};
 use crate::error::Result;
 use crate::kernel::Kernel;
@@ -121,6 +149,18 @@ pub trait AcousticEquations<T: Real, const D: usize>:
     /// ([`distributed`](crate::distributed)).
     fn halo_depth(&self) -> usize {
         1
+    }
+
+    /// The neighbours' fields the density rate reads (what a distributed run's halo
+    /// exchange sends before it); the default is both, which is always safe.
+    fn density_rate_reads(&self) -> HaloFields {
+        HaloFields::BOTH
+    }
+
+    /// The neighbours' fields the velocity rate reads (as
+    /// [`density_rate_reads`](Self::density_rate_reads)); the default is both.
+    fn velocity_rate_reads(&self) -> HaloFields {
+        HaloFields::BOTH
     }
 
     /// Tells time-dependent equations (a moving wall, a moving source) when the next

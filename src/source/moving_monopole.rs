@@ -278,6 +278,14 @@ where
         self.inner.halo_depth()
     }
 
+    fn density_rate_reads(&self) -> crate::equations::HaloFields {
+        self.inner.density_rate_reads()
+    }
+
+    fn velocity_rate_reads(&self) -> crate::equations::HaloFields {
+        self.inner.velocity_rate_reads()
+    }
+
     /// Moves the source to where it is at `t` and sets its strength; `None` turns it off.
     fn set_time(&mut self, t: Option<T>) {
         match t {
