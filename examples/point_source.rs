@@ -6,6 +6,9 @@
 //! cargo run --release --example point_source -- --dim 2 --dx 0.025
 //! cargo run --release --example point_source -- --dim 2 --convergence   # three spacings, fitted order
 //! cargo run --release --example point_source -- --dim 3 --scheme standard
+//! # over MPI (feature `mpi`): the same numbers, printed by rank 0 with ranks=2
+//! cargo build --release --features mpi --example point_source
+//! mpirun -n 2 target/release/examples/point_source --dim 3
 //! ```
 //!
 //! The scene is `sph_acoustics::scene::PointSource` (wavelength 1 m, source radius

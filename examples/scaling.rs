@@ -15,7 +15,17 @@
 //! # every equation on the pair engine, on one 2D scene of 1e5 particles:
 //! cargo run --release --example scaling -- --no-table1 --dims 2 --min-n 100000 \
 //!     --max-n 100000 --max-n-all-pairs 0 --equations linear,kgc,walls,sponge,damped,media
+//! # over MPI (feature `mpi`; docs/distributed.md): strong scaling, then weak scaling
+//! cargo build --release --features mpi --example scaling
+//! mpirun -n 2 target/release/examples/scaling --no-table1 --dims 3 --min-n 1000000 \
+//!     --max-n 1000000 --max-n-all-pairs 0 --equations strict --seconds 3
+//! mpirun -n 2 target/release/examples/scaling --no-table1 --dims 3 --per-rank \
+//!     --min-n 100000 --max-n 1000000 --max-n-all-pairs 0 --equations strict --seconds 3
 //! ```
+//!
+//! Under `mpirun` every case runs over the ranks, timed with the wall clock of the
+//! slowest rank; each line adds `ranks=`, the halo bytes the busiest rank sent a step and
+//! its time in the exchanges, and only rank 0 prints and writes files.
 //!
 //! Time per step is the best of `--runs` (default 3) timed runs: the thread's CPU time
 //! in a serial build (so that other jobs on a shared machine do not count, though their
