@@ -1,16 +1,22 @@
 //! The ranks an example runs on: MPI's processes when it is built with the `mpi`
 //! feature and started by `mpirun` (or `srun`), one process otherwise.
 
-/// Whether a launcher started this process as one rank of several.
+/// The number of ranks a launcher started (`mpirun`, `srun`), `Some(0)` when one started
+/// this process without saying how many, `None` when none did.
+pub fn launcher_ranks() -> Option<usize> {
+    let sizes = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_STEP_NUM_TASKS"];
+    if let Some(size) = sizes
+        .iter()
+        .find_map(|v| std::env::var(v).ok().and_then(|s| s.parse().ok()))
+    {
+        return Some(size);
+    }
+    std::env::var_os("PMIX_RANK").map(|_| 0)
+}
+
+/// Whether a launcher started this process.
 pub fn under_launcher() -> bool {
-    [
-        "OMPI_COMM_WORLD_SIZE",
-        "PMI_SIZE",
-        "PMIX_RANK",
-        "SLURM_STEP_NUM_TASKS",
-    ]
-    .iter()
-    .any(|v| std::env::var_os(v).is_some())
+    launcher_ranks().is_some()
 }
 
 /// MPI, started once for the example's life when it runs under a launcher.
@@ -34,10 +40,11 @@ impl Ranks {
         }
         #[cfg(not(feature = "mpi"))]
         {
-            if under_launcher() {
+            if launcher_ranks().is_some_and(|ranks| ranks > 1) {
                 return Err(
-                    "started by an MPI launcher but built without the `mpi` feature: \
-                            build with `--features mpi`"
+                    "started by an MPI launcher on several ranks but built without \
+                            the `mpi` feature (every rank would run the whole scene): build \
+                            with `--features mpi`"
                         .into(),
                 );
             }

@@ -3,9 +3,11 @@
 //! Give a [`Distributed`] domain to the
 //! [`SimulationBuilder`](crate::SimulationBuilder) on every rank, with the same scene:
 //! the build cuts the scene into slabs balanced by particle count, keeps this rank's
-//! slab and a halo of its neighbours' particles, and the run exchanges the halo's
-//! fields before every rate evaluation and agrees on every decision (the time step's
-//! check, blow-up, the observer's stop). The [`Simulation`](crate::Simulation) API is
+//! slab and a halo of its neighbours' particles, and the run exchanges the fields each
+//! rate evaluation reads of the halo before it, hands moving particles to the rank
+//! whose slab holds them, and agrees on every decision (the time step's check,
+//! blow-up, the observer's stop). The owned fields are bitwise those of the
+//! one-process run. The [`Simulation`](crate::Simulation) API is
 //! the same; [`Simulation::owns`](crate::Simulation::owns) says which of a rank's
 //! particles are its own, and [`RunStats`](crate::RunStats) counts over all ranks.
 //!
