@@ -151,6 +151,13 @@ impl<T: Real, const D: usize> Particles<T, D> {
         )
     }
 
+    /// Replaces every particle's role by `f(i, role)` (the distributed build's halo).
+    pub(crate) fn retag(&mut self, f: impl Fn(usize, Role) -> Role) {
+        for (i, role) in self.role.iter_mut().enumerate() {
+            *role = f(i, *role);
+        }
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.x.len()

@@ -873,12 +873,10 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         S: Source<T, D>,
         B: Domain<T, D>,
     {
-        let checked = self.validate();
         if let Some(distribution) = self.domain.distribution_ref() {
             agree_on_scene(distribution, &self.particles, &self.settings)?;
-            distribution.agree(checked.as_ref().map(|_| ()).map_err(Clone::clone))?;
         }
-        let skin = checked?;
+        let skin = agree_ranks(&self.domain, self.validate())?;
         let untrimmed = self.particles.len();
         let (mut particles, mut original_indices) = self.settings.trim.apply(
             self.particles,
@@ -900,35 +898,29 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             reach,
         )?;
         let mut domain = self.domain;
-        let distributed = domain.distribution_ref().is_some();
-        // Distributed builds keep the whole scene until its checks have run on it.
-        let mut whole = None;
-        let (particles, original_indices) = match domain.distribution() {
+        let part = match domain.distribution() {
             None => {
-                crate::stability::guard::check_entries(
-                    entries_per_particle * particles.len() as f64,
-                )?;
-                (particles, original_indices)
+                let entries = entries_per_particle * particles.len() as f64;
+                crate::stability::guard::check_entries(entries).map(|_| None)
             }
-            Some(distribution) => {
-                let moving = self.equations.advects().then_some(self.settings.h);
-                let part = distribution
-                    .decompose(
-                        &particles,
-                        &original_indices,
-                        reach,
-                        self.equations.halo_depth(),
-                        moving,
-                        bytes_per_particle::<T, D>(entries_per_particle),
-                    )
-                    .and_then(|part| {
-                        let entries = entries_per_particle * part.0.len() as f64;
-                        crate::stability::guard::check_entries(entries).map(|_| part)
-                    });
-                distribution.agree(part.as_ref().map(|_| ()).map_err(Clone::clone))?;
-                whole = Some(particles);
-                part?
-            }
+            Some(distribution) => distribution
+                .decompose(
+                    &particles,
+                    &original_indices,
+                    reach,
+                    self.equations.halo_depth(),
+                    self.equations.advects().then_some(self.settings.h),
+                    bytes_per_particle::<T, D>(entries_per_particle),
+                )
+                .and_then(|part| {
+                    let entries = entries_per_particle * part.0.len() as f64;
+                    crate::stability::guard::check_entries(entries).map(|_| Some(part))
+                }),
+        };
+        // Distributed builds keep the whole scene until its checks have run on it.
+        let (particles, original_indices, whole) = match agree_ranks(&domain, part)? {
+            None => (particles, original_indices, None),
+            Some((part, original)) => (part, original, Some(particles)),
         };
         let mut system = SphSystem {
             particles,
@@ -974,13 +966,10 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 &self.settings.safety,
             )
         });
+        let (dt, limit) = agree_ranks(&system.domain, checked)?;
         let (dt, limit) = match system.domain.distribution_ref() {
-            None => checked?,
-            Some(distribution) => {
-                distribution.agree(checked.as_ref().map(|_| ()).map_err(Clone::clone))?;
-                let (dt, limit) = checked?;
-                share_limit(distribution, dt, limit)
-            }
+            None => (dt, limit),
+            Some(distribution) => share_limit(distribution, dt, limit),
         };
         // The scene's checks see the whole scene on every rank (a moving source's path
         // lies in one rank's part only).
@@ -989,15 +978,10 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
                 .equations
                 .check_scene(whole.as_ref().unwrap_or(&system.particles), support, dt);
         drop(whole);
-        match system.domain.distribution_ref() {
-            None => scene?,
-            Some(distribution) => distribution.agree(scene)?,
-        }
+        agree_ranks(&system.domain, scene)?;
         let mut growth = GrowthGuard::new(self.settings.safety.growth_factor, &system.particles);
-        if let Some(distribution) = system.domain.distribution_ref() {
-            growth.share(|references| distribution.reduce(references, Reduce::Max));
-        }
-        system.live_halo = distributed;
+        growth.share(|references| reduce_ranks(&system.domain, references, Reduce::Max));
+        system.live_halo = system.domain.distribution_ref().is_some();
         let build_warnings =
             crate::stability::resolution::coordinate_warnings(system.particles.x(), system.h);
         system.drive(self.settings.t0);
@@ -1027,6 +1011,33 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             nearest_at_build,
             migrations: 0,
         })
+    }
+}
+
+/// Reduces `values` over the ranks of a distributed domain (leaves them for one
+/// process).
+fn reduce_ranks<T: Real, const D: usize, B: Domain<T, D>>(
+    domain: &B,
+    values: &mut [f64],
+    op: Reduce,
+) {
+    if let Some(distribution) = domain.distribution_ref() {
+        distribution.reduce(values, op);
+    }
+}
+
+/// `local` when every rank of a distributed domain succeeded; otherwise an error on
+/// every rank ([`Distribution::agree`](crate::distributed::Distribution::agree)). For one
+/// process, `local` itself.
+fn agree_ranks<T: Real, const D: usize, B: Domain<T, D>, X>(
+    domain: &B,
+    local: Result<X>,
+) -> Result<X> {
+    match domain.distribution_ref() {
+        None => local,
+        Some(distribution) => distribution
+            .agree(local.as_ref().map(|_| ()).map_err(Clone::clone))
+            .and(local),
     }
 }
 
@@ -1198,9 +1209,7 @@ where
     /// calls it with the same length); leaves them as they are for one process. For
     /// sums and extremes over the owned particles ([`owns`](Self::owns)).
     pub fn reduce(&self, values: &mut [f64], op: Reduce) {
-        if let Some(distribution) = self.system.domain.distribution_ref() {
-            distribution.reduce(values, op);
-        }
+        reduce_ranks(&self.system.domain, values, op);
     }
 
     /// Every rank's `values` (of any length), concatenated in rank order, on rank 0;
@@ -1304,9 +1313,7 @@ where
             });
         }
         let mut entries = [self.system.neighbors.entry_count().max(1) as f64];
-        if let Some(distribution) = self.system.domain.distribution_ref() {
-            distribution.reduce(&mut entries, Reduce::Sum);
-        }
+        self.reduce(&mut entries, Reduce::Sum);
         let pair_steps = needed * entries[0];
         if pair_steps > self.max_pair_steps {
             return Err(Error::TooMuchWork {
@@ -1348,18 +1355,11 @@ where
             if check {
                 let (step, time) = (self.steps, self.t.as_f64());
                 let domain = &self.system.domain;
-                let share = |references: &mut [f64]| {
-                    if let Some(distribution) = domain.distribution_ref() {
-                        distribution.reduce(references, Reduce::Max);
-                    }
-                };
+                let share = |references: &mut [f64]| reduce_ranks(domain, references, Reduce::Max);
                 let checked = self
                     .check_finite()
                     .and_then(|_| self.growth.check(&self.system.particles, step, time, share));
-                match self.system.domain.distribution_ref() {
-                    None => checked?,
-                    Some(distribution) => distribution.agree(checked)?,
-                }
+                agree_ranks(&self.system.domain, checked)?;
             }
             if observed {
                 // The observer sees the halo as the owners have it now.
@@ -1377,9 +1377,7 @@ where
             };
             let mut stop = [if observer(&view).is_break() { 1.0 } else { 0.0 }];
             if observed {
-                if let Some(distribution) = self.system.domain.distribution_ref() {
-                    distribution.reduce(&mut stop, Reduce::Max);
-                }
+                reduce_ranks(&self.system.domain, &mut stop, Reduce::Max);
             }
             if stop[0] != 0.0 {
                 break;
@@ -1503,9 +1501,7 @@ where
             iterations,
         )];
         self.system.live_halo = live;
-        if let Some(distribution) = self.system.domain.distribution_ref() {
-            distribution.reduce(&mut omega, Reduce::Max);
-        }
+        reduce_ranks(&self.system.domain, &mut omega, Reduce::Max);
         omega[0]
     }
 

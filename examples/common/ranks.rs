@@ -89,25 +89,23 @@ impl Ranks {
 
     /// The largest of every rank's `value` (the value itself for one process).
     pub fn max(&self, value: f64) -> f64 {
-        #[cfg(feature = "mpi")]
-        if let Some(comm) = self.comm() {
-            use sph_acoustics::distributed::{Communicator, Reduce};
-            let mut v = [value];
-            comm.all_reduce(&mut v, Reduce::Max);
-            return v[0];
-        }
-        value
+        self.reduce(value, sph_acoustics::distributed::Reduce::Max)
     }
 
     /// The sum of every rank's `value` (the value itself for one process).
     pub fn sum(&self, value: f64) -> f64 {
+        self.reduce(value, sph_acoustics::distributed::Reduce::Sum)
+    }
+
+    fn reduce(&self, value: f64, op: sph_acoustics::distributed::Reduce) -> f64 {
         #[cfg(feature = "mpi")]
         if let Some(comm) = self.comm() {
-            use sph_acoustics::distributed::{Communicator, Reduce};
+            use sph_acoustics::distributed::Communicator;
             let mut v = [value];
-            comm.all_reduce(&mut v, Reduce::Sum);
+            comm.all_reduce(&mut v, op);
             return v[0];
         }
+        let _ = op;
         value
     }
 }

@@ -27,9 +27,12 @@ pub const DEFAULT_MEMORY_PER_RANK: f64 = 16.0 * (1u64 << 30) as f64;
 /// plus the [`margin`](Self::margin) for moving particles. Driven particles in reach
 /// are driven on every rank that holds them.
 ///
-/// **Exchange.** Before every rate evaluation each rank sends its peers the fields of
-/// the particles they hold as halo (`drho` and `u`, and `x` when the equations advect
-/// the particles): `(D + 1)` or `(2 D + 1)` values a halo particle, as `f64`.
+/// **Exchange.** Before every rate evaluation each rank sends its peers, as `f64`, the
+/// fields of the particles they hold as halo that this rate reads
+/// ([`density_rate_reads`](crate::AcousticEquations::density_rate_reads),
+/// [`velocity_rate_reads`](crate::AcousticEquations::velocity_rate_reads)), and the
+/// positions after the particles moved. Moving particles migrate to the rank whose
+/// slab holds them once one has moved half the [`margin`](Self::margin).
 ///
 /// **Results.** The local particles keep the scene's order, so that every owned row
 /// sums its pairs in the same order as the one-process run: the fields are bitwise
@@ -229,16 +232,16 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         };
         let x = particles.x();
         let axis = self.axis.unwrap_or_else(|| {
-            (0..D)
-                .max_by(|&a, &b| {
-                    let extent = |k: usize| {
-                        let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
-                            (lo.min(p[k].as_f64()), hi.max(p[k].as_f64()))
-                        });
-                        hi - lo
-                    };
-                    extent(a).total_cmp(&extent(b))
+            let extent: Vec<f64> = (0..D)
+                .map(|k| {
+                    let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                        (lo.min(p[k].as_f64()), hi.max(p[k].as_f64()))
+                    });
+                    hi - lo
                 })
+                .collect();
+            (0..D)
+                .max_by(|&a, &b| extent[a].total_cmp(&extent[b]))
                 .unwrap_or(0)
         });
         let periodic = self.inner.periodic_box().and_then(|b| {
@@ -257,38 +260,21 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
                 limit: self.memory_per_rank,
             });
         }
-        let local = particles.select(&plan.local)?;
-        let role: Vec<Role> = local
-            .role()
-            .iter()
-            .zip(&plan.owned)
-            .map(|(&r, &owned)| {
-                if owned || r != Role::Fluid {
-                    r
-                } else {
-                    Role::Halo
-                }
-            })
-            .collect();
-        let local = Particles::new(
-            local.x().to_vec(),
-            local.u().to_vec(),
-            local.drho().to_vec(),
-            local.mass().to_vec(),
-            role,
-        )?;
+        let mut local = particles.select(&plan.local)?;
+        local.retag(|i, role| {
+            if plan.owned[i] || role != Role::Fluid {
+                role
+            } else {
+                Role::Halo
+            }
+        });
         let original = plan.local.iter().map(|&i| original[i]).collect();
         self.margin_in_force = margin;
         self.width = width;
         self.moving = moving.is_some();
-        self.x_at_cut.clear();
-        if moving.is_some() {
-            for (p, _) in local.x().iter().zip(&plan.owned).filter(|(_, &o)| o) {
-                self.x_at_cut.extend(p.iter().map(|v| v.as_f64()));
-            }
-        }
         self.plan = plan;
         self.cuts = Some(cuts);
+        self.mark_cut(&local);
         Ok((local, original))
     }
 
@@ -517,12 +503,7 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         }
         rows.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]));
         let n = rows.len();
-        let mut plan = RankPlan {
-            local: Vec::with_capacity(n),
-            owned: Vec::with_capacity(n),
-            sends: peers.iter().map(|&q| (q, Vec::new())).collect(),
-            receives: peers.iter().map(|&q| (q, Vec::new())).collect(),
-        };
+        let mut plan = RankPlan::new(&cuts, rank);
         let (mut xs, mut us, mut drho, mut mass, mut role) = (
             Vec::with_capacity(n),
             Vec::with_capacity(n),
@@ -532,10 +513,11 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         );
         let mut originals = Vec::with_capacity(n);
         let mut carried_out = Vec::with_capacity(n);
-        for (local, (r, from)) in rows.iter().enumerate() {
+        for (r, from) in &rows {
             let driven = r[2] == 1.0;
-            plan.local.push(r[0] as usize);
-            plan.owned.push(from.is_none());
+            let s = r[5 + D + cuts.axis];
+            let owner = from.unwrap_or(rank);
+            plan.push(&cuts, self.width, (r[0] as usize, s, !driven), owner, rank);
             originals.push(r[1] as usize);
             mass.push(T::of(r[3]));
             drho.push(T::of(r[4]));
@@ -547,38 +529,26 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
                 (false, None) => Role::Fluid,
                 (false, Some(_)) => Role::Halo,
             });
-            if driven {
-                continue;
-            }
-            match from {
-                None => {
-                    let s = r[5 + D + cuts.axis];
-                    for (q, list) in plan.sends.iter_mut() {
-                        if cuts.distance(s, *q) < self.width {
-                            list.push(local as u32);
-                        }
-                    }
-                }
-                Some(owner) => {
-                    if let Some((_, list)) = plan.receives.iter_mut().find(|(q, _)| q == owner) {
-                        list.push(local as u32);
-                    }
-                }
-            }
         }
-        plan.sends.retain(|(_, list)| !list.is_empty());
-        plan.receives.retain(|(_, list)| !list.is_empty());
         let part = Particles::new(xs, us, drho, mass, role)?;
-        self.x_at_cut.clear();
-        for (p, _) in part.x().iter().zip(&plan.owned).filter(|(_, &o)| o) {
-            self.x_at_cut.extend(p.iter().map(|v| v.as_f64()));
-        }
-        self.plan = plan;
+        self.plan = plan.finish();
+        self.mark_cut(&part);
         Ok((part, originals, carried_out))
     }
 }
 
 impl<C: Communicator, B> Distributed<C, B> {
+    /// Remembers where the owned particles of `part` (the part of the current plan)
+    /// are, for the displacement of moving particles; nothing for fixed ones.
+    fn mark_cut<T: Real, const D: usize>(&mut self, part: &Particles<T, D>) {
+        self.x_at_cut.clear();
+        if self.moving {
+            for (p, _) in part.x().iter().zip(&self.plan.owned).filter(|(_, &o)| o) {
+                self.x_at_cut.extend(p.iter().map(|v| v.as_f64()));
+            }
+        }
+    }
+
     /// Sends `outgoing[k]` to `peers[k]` and returns what each peer sent: the lengths
     /// first, then the values.
     fn trade(&self, peers: &[usize], outgoing: &[Vec<f64>]) -> Vec<Vec<f64>> {

@@ -75,22 +75,18 @@ impl super::Communicator for MpiComm {
         receives: &[(usize, Range<usize>)],
     ) {
         let world = self.comm();
-        // Disjoint receive windows, in the order of `receives` (ascending, contiguous).
-        let mut windows: Vec<(usize, &mut [f64])> = Vec::with_capacity(receives.len());
-        let mut rest = receive;
-        let mut at = 0;
-        for (from, range) in receives {
-            let (_, tail) = core::mem::take(&mut rest).split_at_mut(range.start - at);
-            let (window, tail) = tail.split_at_mut(range.len());
-            windows.push((*from, window));
-            rest = tail;
-            at = range.end;
-        }
         mpi::request::multiple_scope(sends.len() + receives.len(), |scope, requests| {
-            for (from, window) in windows {
+            // Disjoint receive windows, in the order of `receives` (ascending, contiguous).
+            let mut rest = receive;
+            let mut at = 0;
+            for (from, range) in receives {
+                let (_, tail) = core::mem::take(&mut rest).split_at_mut(range.start - at);
+                let (window, tail) = tail.split_at_mut(range.len());
+                rest = tail;
+                at = range.end;
                 requests.add(
                     world
-                        .process_at_rank(from as i32)
+                        .process_at_rank(*from as i32)
                         .immediate_receive_into_with_tag(scope, window, HALO_TAG),
                 );
             }
@@ -101,6 +97,8 @@ impl super::Communicator for MpiComm {
                     HALO_TAG,
                 ));
             }
+            // The statuses of the finished requests (the collection's own storage is
+            // reserved by `multiple_scope`).
             let mut done = Vec::with_capacity(sends.len() + receives.len());
             requests.wait_all(&mut done);
         });

@@ -202,43 +202,66 @@ pub(crate) struct RankPlan {
     pub(crate) receives: Vec<(usize, Vec<u32>)>,
 }
 
-impl SlabCuts {
-    /// Rank `rank`'s plan for particles at coordinates `s`, fluid where `fluid`: it
-    /// holds what it owns and every particle within `width` of its slab; fluid particles
-    /// are exchanged, driven ones are driven on every rank that holds them.
-    pub(crate) fn plan(&self, s: &[f64], fluid: &[bool], width: f64, rank: usize) -> RankPlan {
-        let peers = self.adjacent(rank);
-        let mut plan = RankPlan {
+impl RankPlan {
+    /// An empty plan for the exchanges of `rank` with its adjacent ranks.
+    pub(crate) fn new(cuts: &SlabCuts, rank: usize) -> Self {
+        let peers = cuts.adjacent(rank);
+        Self {
             sends: peers.iter().map(|&q| (q, Vec::new())).collect(),
             receives: peers.iter().map(|&q| (q, Vec::new())).collect(),
-            ..RankPlan::default()
-        };
-        for (i, &v) in s.iter().enumerate() {
-            let owner = self.owner(v);
-            let local = plan.local.len() as u32;
-            if owner == rank {
-                plan.local.push(i);
-                plan.owned.push(true);
-                if fluid[i] {
-                    for (q, list) in plan.sends.iter_mut() {
-                        if self.distance(v, *q) < width {
-                            list.push(local);
-                        }
-                    }
-                }
-            } else if self.distance(v, rank) < width {
-                plan.local.push(i);
-                plan.owned.push(false);
-                if fluid[i] {
-                    if let Some((_, list)) = plan.receives.iter_mut().find(|(q, _)| *q == owner) {
-                        list.push(local);
-                    }
+            ..Self::default()
+        }
+    }
+
+    /// Appends scene particle `index` at coordinate `s` (m, along the slab axis), of
+    /// rank `owner`: a fluid particle this rank owns is sent to every peer within
+    /// `width` of it, one another rank owns is received from that rank; driven ones are
+    /// driven on every rank that holds them. Particles come in the scene's order.
+    pub(crate) fn push(
+        &mut self,
+        cuts: &SlabCuts,
+        width: f64,
+        (index, s, fluid): (usize, f64, bool),
+        owner: usize,
+        rank: usize,
+    ) {
+        let local = self.local.len() as u32;
+        self.local.push(index);
+        self.owned.push(owner == rank);
+        if !fluid {
+            return;
+        }
+        if owner == rank {
+            for (q, list) in self.sends.iter_mut() {
+                if cuts.distance(s, *q) < width {
+                    list.push(local);
                 }
             }
+        } else if let Some((_, list)) = self.receives.iter_mut().find(|(q, _)| *q == owner) {
+            list.push(local);
         }
-        plan.sends.retain(|(_, list)| !list.is_empty());
-        plan.receives.retain(|(_, list)| !list.is_empty());
-        plan
+    }
+
+    /// Drops the peers with nothing to exchange.
+    pub(crate) fn finish(mut self) -> Self {
+        self.sends.retain(|(_, list)| !list.is_empty());
+        self.receives.retain(|(_, list)| !list.is_empty());
+        self
+    }
+}
+
+impl SlabCuts {
+    /// Rank `rank`'s plan for particles at coordinates `s`, fluid where `fluid`: it
+    /// holds what it owns and every particle within `width` of its slab.
+    pub(crate) fn plan(&self, s: &[f64], fluid: &[bool], width: f64, rank: usize) -> RankPlan {
+        let mut plan = RankPlan::new(self, rank);
+        for (i, &v) in s.iter().enumerate() {
+            let owner = self.owner(v);
+            if owner == rank || self.distance(v, rank) < width {
+                plan.push(self, width, (i, v, fluid[i]), owner, rank);
+            }
+        }
+        plan.finish()
     }
 }
 

@@ -521,9 +521,8 @@ impl PointSource {
                 refined_peak(&exact_series),
             ]);
         }
-        let mut all: Vec<&[f64]> = Vec::new();
         let gathered = sim.all_gather(&mine);
-        all.extend(gathered.chunks(5));
+        let mut all: Vec<&[f64]> = gathered.chunks(5).collect();
         all.sort_by(|a, b| a[0].total_cmp(&b[0]));
         let microphones: Vec<Microphone> = all
             .iter()
