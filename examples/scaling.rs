@@ -24,8 +24,9 @@
 //! ```
 //!
 //! Under `mpirun` every case runs over the ranks, timed with the wall clock of the
-//! slowest rank; each line adds `ranks=`, the halo bytes the busiest rank sent a step and
-//! its time in the exchanges, and only rank 0 prints and writes files.
+//! slowest rank; each line adds `ranks=`, the halo bytes the busiest rank sent a step,
+//! its time in the exchanges and `overlap=` (`--overlap`: the interior pairs evaluated
+//! while the halo travels), and only rank 0 prints and writes files.
 //!
 //! Time per step is the best of `--runs` (default 3) timed runs: the thread's CPU time
 //! in a serial build (so that other jobs on a shared machine do not count, though their
@@ -117,6 +118,10 @@ struct Args {
     /// Under `mpirun`: the sizes are per rank (N = size x ranks), for weak scaling.
     #[arg(long)]
     per_rank: bool,
+    /// Under `mpirun`: evaluate the pairs without a halo particle while the halo
+    /// travels (`Distributed::overlap`; results within round-off of one process).
+    #[arg(long)]
+    overlap: bool,
     /// Output folder for scaling.csv and scaling.png.
     #[arg(long, default_value = "out/scaling")]
     out: PathBuf,
@@ -353,6 +358,8 @@ struct Row {
     halo_bytes_per_step: f64,
     /// The slowest rank's wall time in halo exchanges per step (s), over all timed runs.
     halo_s_per_step: f64,
+    /// Whether the interior pairs were evaluated while the halo travelled.
+    overlap: bool,
 }
 
 /// A lattice of about `n` particles in `D` dimensions with a standing wave.
@@ -469,6 +476,9 @@ struct Timing<'a> {
     seconds: f64,
     runs: u64,
     ranks: &'a common::ranks::Ranks,
+    /// `--overlap` (read by the distributed runs only).
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    overlap: bool,
 }
 
 fn measure_with<const D: usize, N, E>(
@@ -492,7 +502,8 @@ where
     let builder = SimulationBuilder::new(particles, equations, NoSource, h, dt).search(search);
     #[cfg(feature = "mpi")]
     if let Some(comm) = timing.ranks.comm() {
-        let sim = builder.distributed(comm).build().expect("a valid scene");
+        let domain = sph_acoustics::distributed::Distributed::new(comm).overlap(timing.overlap);
+        let sim = builder.domain(domain).build().expect("a valid scene");
         let build_s = timing.ranks.max(start.elapsed().as_secs_f64());
         return time_steps(sim, name, kind, build_s, dt, timing);
     }
@@ -549,7 +560,8 @@ where
         ranks.max((traffic.bytes_sent() - traffic_before.bytes_sent()) as f64 / total_steps as f64);
     let halo_s_per_step =
         ranks.max((traffic.seconds - traffic_before.seconds) / total_steps as f64);
-    let pairs = ranks.sum(sim.pairs().pair_count() as f64) as usize;
+    let local_pairs = sim.pairs().pair_count() + sim.halo_pairs().map_or(0, |p| p.pair_count());
+    let pairs = ranks.sum(local_pairs as f64) as usize;
     Row {
         dim: D,
         search: name,
@@ -565,6 +577,7 @@ where
         ranks: ranks.size(),
         halo_bytes_per_step: bytes_per_step,
         halo_s_per_step,
+        overlap: sim.halo_pairs().is_some(),
     }
 }
 
@@ -773,6 +786,7 @@ fn run_dim<const D: usize>(args: &Args, ranks: &common::ranks::Ranks, rows: &mut
         seconds: args.seconds,
         runs: args.runs,
         ranks,
+        overlap: args.overlap,
     };
     let scale = if args.per_rank { ranks.size() } else { 1 };
     for n in sizes(args.min_n, args.max_n).into_iter().map(|n| n * scale) {
@@ -808,10 +822,11 @@ fn report(r: &Row, linear_ns_per_pair: Option<f64>) {
     };
     let halo = if r.ranks > 1 {
         format!(
-            " ranks={} halo_bytes_per_step={} halo_s_per_step={:.3e}",
+            " ranks={} halo_bytes_per_step={} halo_s_per_step={:.3e} overlap={}",
             r.ranks,
             common::sci(r.halo_bytes_per_step),
-            r.halo_s_per_step
+            r.halo_s_per_step,
+            r.overlap
         )
     } else {
         String::new()

@@ -179,6 +179,11 @@ where
     domain: B,
     neighbors: NeighborList,
     pairs: PairList<T, D>,
+    /// Distributed runs with [`Distributed::overlap`](crate::distributed::Distributed::overlap):
+    /// the pairs with a halo particle, kept apart from `pairs` (empty otherwise).
+    outer: PairList<T, D>,
+    /// Whether `pairs` and `outer` are split so.
+    overlap: bool,
     gradients_valid: bool,
     engine: PairEngine<T, D, E>,
     skin: T,
@@ -219,7 +224,12 @@ where
             radius,
             &mut self.neighbors,
         );
-        self.pairs.build(&self.neighbors, self.particles.role());
+        if self.overlap {
+            self.pairs
+                .build_split(&mut self.outer, &self.neighbors, self.particles.role());
+        } else {
+            self.pairs.build(&self.neighbors, self.particles.role());
+        }
         self.split_driven();
         self.gradients_valid = false;
         self.x_at_build.clear();
@@ -310,6 +320,10 @@ where
         if !self.gradients_valid {
             self.pairs
                 .update_gradients(&self.kernel, self.h, &self.domain, self.particles.x());
+            if self.overlap {
+                self.outer
+                    .update_gradients(&self.kernel, self.h, &self.domain, self.particles.x());
+            }
             self.equations.update_geometry(&GeometryContext {
                 kernel: &self.kernel,
                 h: self.h,
@@ -320,6 +334,12 @@ where
             });
             self.gradients_valid = true;
         }
+    }
+
+    /// Whether the next rate evaluation sums the pairs without a halo particle while
+    /// the halo travels: a live halo split apart, whose positions need not travel.
+    fn overlapping(&self) -> bool {
+        self.overlap && self.live_halo && !self.halo_moved
     }
 
     /// Distributed runs: brings the halo's `fields` to the owners' (and the positions,
@@ -439,7 +459,35 @@ where
     }
 
     fn density_rate(&mut self, out: &mut [T]) -> u64 {
-        self.refresh_halo(self.equations.density_rate_reads());
+        let fields = self.equations.density_rate_reads();
+        if self.overlapping() {
+            self.update_gradients();
+            let Self {
+                particles,
+                kernel,
+                h,
+                domain,
+                neighbors,
+                pairs,
+                outer,
+                engine,
+                equations,
+                ..
+            } = self;
+            let context = PairContext {
+                kernel: &*kernel,
+                h: *h,
+                neighbors: &*neighbors,
+                pairs: &*pairs,
+            };
+            if let Some(distribution) = domain.distribution() {
+                distribution.refresh_while(particles, fields, false, &mut |local| {
+                    engine.begin_density_rate(&*equations, &context, local)
+                });
+            }
+            return engine.end_density_rate(&*equations, &context, Some(&*outer), particles, out);
+        }
+        self.refresh_halo(fields);
         self.update_gradients();
         let context = PairContext {
             kernel: &self.kernel,
@@ -447,12 +495,43 @@ where
             neighbors: &self.neighbors,
             pairs: &self.pairs,
         };
+        let outer = self.overlap.then_some(&self.outer);
         self.engine
-            .density_rate(&self.equations, &context, &self.particles, out)
+            .begin_density_rate(&self.equations, &context, &self.particles);
+        self.engine
+            .end_density_rate(&self.equations, &context, outer, &self.particles, out)
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
-        self.refresh_halo(self.equations.velocity_rate_reads());
+        let fields = self.equations.velocity_rate_reads();
+        if self.overlapping() {
+            self.update_gradients();
+            let Self {
+                particles,
+                kernel,
+                h,
+                domain,
+                neighbors,
+                pairs,
+                outer,
+                engine,
+                equations,
+                ..
+            } = self;
+            let context = PairContext {
+                kernel: &*kernel,
+                h: *h,
+                neighbors: &*neighbors,
+                pairs: &*pairs,
+            };
+            if let Some(distribution) = domain.distribution() {
+                distribution.refresh_while(particles, fields, false, &mut |local| {
+                    engine.begin_velocity_rate(&*equations, &context, local)
+                });
+            }
+            return engine.end_velocity_rate(&*equations, &context, Some(&*outer), particles, out);
+        }
+        self.refresh_halo(fields);
         self.update_gradients();
         let context = PairContext {
             kernel: &self.kernel,
@@ -460,8 +539,11 @@ where
             neighbors: &self.neighbors,
             pairs: &self.pairs,
         };
+        let outer = self.overlap.then_some(&self.outer);
         self.engine
-            .velocity_rate(&self.equations, &context, &self.particles, out)
+            .begin_velocity_rate(&self.equations, &context, &self.particles);
+        self.engine
+            .end_velocity_rate(&self.equations, &context, outer, &self.particles, out)
     }
 }
 
@@ -659,8 +741,13 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         self.map_domain(|_| domain)
     }
 
-    /// The builder with its domain replaced by `f(domain)`.
-    fn map_domain<B2>(self, f: impl FnOnce(B) -> B2) -> SimulationBuilder<T, D, K, N, E, I, S, B2> {
+    /// The builder with its domain replaced by `f(domain)`: for example the domain made
+    /// distributed with options,
+    /// `.map_domain(|inner| Distributed::over(inner, comm).overlap(true))`.
+    pub fn map_domain<B2: Domain<T, D>>(
+        self,
+        f: impl FnOnce(B) -> B2,
+    ) -> SimulationBuilder<T, D, K, N, E, I, S, B2> {
         SimulationBuilder {
             particles: self.particles,
             kernel: self.kernel,
@@ -675,8 +762,9 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
 
     /// Runs the scene over the ranks of `comm`: the current domain becomes a
     /// [`Distributed`](crate::distributed::Distributed) one with its default slabs
-    /// (give [`domain`](Self::domain) a `Distributed` to choose the axis, the margin or
-    /// the memory limit). Every rank builds the same scene; see
+    /// (give [`map_domain`](Self::map_domain) or [`domain`](Self::domain) a
+    /// `Distributed` to choose the axis, the margin, the memory limit or the overlap).
+    /// Every rank builds the same scene; see
     /// [`distributed`](crate::distributed).
     pub fn distributed<C: crate::distributed::Communicator>(
         self,
@@ -930,6 +1018,8 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             domain,
             neighbors: NeighborList::new(),
             pairs: PairList::with_storage(self.settings.gradient_storage),
+            outer: PairList::with_storage(self.settings.gradient_storage),
+            overlap: false,
             gradients_valid: false,
             engine: PairEngine::new(),
             skin,
@@ -944,6 +1034,10 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             equations: self.equations,
             source: self.source,
         };
+        system.overlap = system
+            .domain
+            .distribution_ref()
+            .is_some_and(|distribution| distribution.overlaps());
         system.rebuild_neighbors();
         // The pair gradients and the equations' geometry now, so that the warnings and
         // the geometry are there whether or not the stability estimate runs.
@@ -1627,9 +1721,18 @@ impl<T: Real, const D: usize, K, N, E: AcousticEquations<T, D>, I, S, B>
     }
 
     /// The half pair list the rates are evaluated from (its gradients are those of the
-    /// last rate evaluation).
+    /// last rate evaluation). A distributed run with
+    /// [`overlap`](crate::distributed::Distributed::overlap) keeps the pairs with a halo
+    /// particle in a second list, [`halo_pairs`](Self::halo_pairs).
     pub fn pairs(&self) -> &PairList<T, D> {
         &self.system.pairs
+    }
+
+    /// The pairs with a halo particle, evaluated after the halo has arrived, in a
+    /// distributed run with [`overlap`](crate::distributed::Distributed::overlap); `None`
+    /// otherwise (they are in [`pairs`](Self::pairs)).
+    pub fn halo_pairs(&self) -> Option<&PairList<T, D>> {
+        self.system.overlap.then_some(&self.system.outer)
     }
 
     /// For each particle, its index in the particles the builder was given (the

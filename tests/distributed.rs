@@ -35,11 +35,32 @@ where
     fields
 }
 
+/// Whether every field of `a` is within `tolerance` of `b`'s, relative to the largest
+/// magnitude of that field in `b` (the same particles in the same order).
+fn within<const D: usize>(a: &Fields<D>, b: &Fields<D>, tolerance: f64) -> bool {
+    let drho_scale = b.iter().map(|f| f.1.abs()).fold(0.0, f64::max);
+    let u_scale = b
+        .iter()
+        .flat_map(|f| f.2.iter().map(|v| v.abs()))
+        .fold(0.0, f64::max);
+    a.iter().zip(b).all(|(a, b)| {
+        a.0 == b.0
+            && (a.1 - b.1).abs() <= tolerance * drho_scale
+            && (0..D).all(|k| (a.2[k] - b.2[k]).abs() <= tolerance * u_scale)
+    })
+}
+
 /// Runs `scene` (a builder from a closure, so that every rank makes its own) serially
-/// and on 1, 2 and 4 thread ranks to `t_end`, and checks the owned fields bitwise.
+/// and on 1, 2 and 4 thread ranks to `t_end`, and checks the owned fields bitwise; with
+/// `overlap`, the ranks evaluate the interior pairs while the halo travels, and the
+/// fields must agree within 1e-12 relative (bitwise on one rank, which has no halo).
 macro_rules! check_ranks {
-    ($dim:literal, $scene:expr, $t_end:expr) => {{
+    ($dim:literal, $scene:expr, $t_end:expr) => {
+        check_ranks!($dim, $scene, $t_end, false)
+    };
+    ($dim:literal, $scene:expr, $t_end:expr, $overlap:expr) => {{
         let scene = $scene;
+        let overlap: bool = $overlap;
         let mut serial = scene().build().unwrap();
         let serial_stats = serial.run($t_end).unwrap();
         let expected: Fields<$dim> = owned_fields(&serial);
@@ -49,7 +70,11 @@ macro_rules! check_ranks {
         );
         for ranks in [1, 2, 4] {
             let parts = ThreadRanks::run(ranks, |comm| {
-                let mut sim = scene().distributed(comm).build().unwrap();
+                let mut sim = scene()
+                    .map_domain(|inner| Distributed::over(inner, comm).overlap(overlap))
+                    .build()
+                    .unwrap();
+                assert_eq!(sim.halo_pairs().is_some(), overlap);
                 let stats = sim.run($t_end).unwrap();
                 assert_eq!(stats.ranks, ranks);
                 assert_eq!(stats.fluid_particles, serial_stats.fluid_particles);
@@ -64,8 +89,15 @@ macro_rules! check_ranks {
                 expected.len(),
                 "{ranks} ranks: every particle once"
             );
-            for (a, b) in joined.iter().zip(&expected) {
-                assert_eq!(a, b, "{ranks} ranks: particle {} differs", a.0);
+            if overlap && ranks > 1 {
+                assert!(
+                    within(&joined, &expected, 1e-12),
+                    "{ranks} ranks overlapped"
+                );
+            } else {
+                for (a, b) in joined.iter().zip(&expected) {
+                    assert_eq!(a, b, "{ranks} ranks: particle {} differs", a.0);
+                }
             }
             if ranks > 1 {
                 assert!(parts
@@ -115,6 +147,16 @@ fn a_3d_box_with_corrected_operators_matches_bitwise() {
 #[test]
 fn moving_particles_of_the_paper_scheme_match_bitwise_in_1d() {
     check_ranks!(1, common::moving_line_1d, 1e-3);
+}
+
+#[test]
+fn the_interior_computed_while_the_halo_travels_matches_within_round_off() {
+    // Measured: at most 3.5e-15 of the field's largest magnitude (4 ranks, 1D moving
+    // particles); 0.2-8.6e-16 in the others.
+    check_ranks!(2, || common::driven_strip_2d(0.3), 4e-4, true);
+    check_ranks!(2, common::periodic_box_2d, 3e-4, true);
+    check_ranks!(3, common::corrected_box_3d, 1e-4, true);
+    check_ranks!(1, common::moving_line_1d, 1e-3, true);
 }
 
 #[test]
@@ -351,6 +393,20 @@ fn moving_particles_migrate_between_ranks_and_keep_the_serial_fields() {
             assert_eq!(a, b, "{ranks} ranks: particle {} differs", a.0);
         }
     }
+    // The same migrations with the interior summed while the halo travels.
+    let parts = ThreadRanks::run(4, |comm| {
+        let mut sim = scene()
+            .domain(Distributed::new(comm).margin(1e-9).overlap(true))
+            .build()
+            .unwrap();
+        sim.run(2e-3).unwrap();
+        assert!(sim.migrations() > 10 && sim.halo_pairs().is_some());
+        owned_fields(&sim)
+    })
+    .unwrap();
+    let mut joined: Fields<1> = parts.concat();
+    joined.sort_by_key(|f| f.0);
+    assert!(within(&joined, &expected, 1e-12));
 }
 
 #[test]

@@ -2,8 +2,10 @@
 //! starts this program under `mpirun` with 1, 2 and 4 ranks (`--oversubscribe`), and
 //! each run checks on every rank that the owned fields are bitwise those of the
 //! one-process run (2D standard SPH with a driven strip, 3D adjoint-corrected
-//! operators, a periodic box), gathered on rank 0, and that a bad decomposition and a
-//! mismatched scene fail on every rank without a hang.
+//! operators, a periodic box, moving particles that migrate), gathered on rank 0, that
+//! with the interior summed while the halo travels they agree within 1e-12 relative,
+//! and that a bad decomposition and a mismatched scene fail on every rank without a
+//! hang.
 //!
 //! Started directly (not under `mpirun`), it launches `mpirun` itself; `MPIRUN` names
 //! another launcher (`srun`, a full path). As root, OpenMPI needs
@@ -176,6 +178,38 @@ fn checks(comm: &MpiComm) -> Result<(), String> {
     );
     compare!("3d corrected", comm, common::corrected_box_3d, 1e-4);
     compare!("2d periodic", comm, common::periodic_box_2d, 3e-4);
+    // The interior summed while the halo travels (non-blocking MPI): within round-off.
+    let mut sim = common::corrected_box_3d()
+        .map_domain(|inner| Distributed::over(inner, comm).overlap(true))
+        .build()
+        .expect("a valid scene");
+    sim.run(1e-4).expect("a stable run");
+    if let Some(rows) = gathered(comm, &sim) {
+        let mut serial = common::corrected_box_3d().build().expect("a valid scene");
+        serial.run(1e-4).expect("a stable run");
+        let expected = serial_rows(&serial);
+        // Each column (drho, u) relative to its largest magnitude.
+        let worst = (1..expected[0].len())
+            .map(|c| {
+                let scale = expected.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+                rows.iter()
+                    .zip(&expected)
+                    .map(|(a, b)| (a[c] - b[c]).abs() / scale)
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        let same_particles = rows.iter().zip(&expected).all(|(a, b)| a[0] == b[0]);
+        if rows.len() != expected.len() || !same_particles || worst > 1e-12 {
+            return Err(format!(
+                "3d corrected, overlapped: {} ranks differ by {worst:e}",
+                comm.size()
+            ));
+        }
+        println!(
+            "mpi_ranks: 3d corrected overlapped on {} ranks within {worst:.1e} of the serial run",
+            comm.size()
+        );
+    }
     // Moving particles handed between the ranks at every step.
     let mut sim = common::moving_line_1d()
         .domain(Distributed::new(comm).margin(1e-9))

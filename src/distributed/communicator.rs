@@ -71,6 +71,23 @@ pub trait Communicator: Sync {
         receives: &[(usize, core::ops::Range<usize>)],
     );
 
+    /// [`exchange`](Self::exchange), running `work` while the messages travel: the
+    /// sends and receives are posted, `work` runs, and then the exchange waits for its
+    /// messages. `work` must not need what is received. The default runs `work` after
+    /// a plain exchange (no overlap); [`ThreadRanks`](crate::distributed::ThreadRanks)
+    /// and `MpiComm` overlap.
+    fn exchange_while(
+        &self,
+        send: &[f64],
+        sends: &[(usize, core::ops::Range<usize>)],
+        receive: &mut [f64],
+        receives: &[(usize, core::ops::Range<usize>)],
+        work: &mut dyn FnMut(),
+    ) {
+        self.exchange(send, sends, receive, receives);
+        work();
+    }
+
     /// Every rank's `values` (of any length) on rank 0, in rank order; `None` on the
     /// other ranks.
     fn gather(&self, values: &[f64]) -> Option<Vec<Vec<f64>>>;
@@ -135,6 +152,17 @@ impl<C: Communicator + ?Sized> Communicator for &C {
         receives: &[(usize, core::ops::Range<usize>)],
     ) {
         (**self).exchange(send, sends, receive, receives)
+    }
+
+    fn exchange_while(
+        &self,
+        send: &[f64],
+        sends: &[(usize, core::ops::Range<usize>)],
+        receive: &mut [f64],
+        receives: &[(usize, core::ops::Range<usize>)],
+        work: &mut dyn FnMut(),
+    ) {
+        (**self).exchange_while(send, sends, receive, receives, work)
     }
 
     fn gather(&self, values: &[f64]) -> Option<Vec<Vec<f64>>> {

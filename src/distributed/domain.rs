@@ -85,6 +85,7 @@ pub struct Distributed<C, B = Open> {
     axis: Option<usize>,
     margin: Option<f64>,
     memory_per_rank: f64,
+    overlap: bool,
     plan: RankPlan,
     cuts: Option<SlabCuts>,
     /// Positions of the owned particles when the ranks were cut (moving particles only).
@@ -117,6 +118,7 @@ impl<C: Communicator, B> Distributed<C, B> {
             axis: None,
             margin: None,
             memory_per_rank: DEFAULT_MEMORY_PER_RANK,
+            overlap: false,
             plan: RankPlan::default(),
             cuts: None,
             x_at_cut: Vec::new(),
@@ -152,6 +154,20 @@ impl<C: Communicator, B> Distributed<C, B> {
     /// [`DEFAULT_MEMORY_PER_RANK`]); a larger part fails with [`Error::RankMemory`].
     pub fn memory_per_rank(mut self, bytes: f64) -> Self {
         self.memory_per_rank = bytes;
+        self
+    }
+
+    /// Whether the pairs that need no halo particle are evaluated while the halo
+    /// travels (default `false`).
+    ///
+    /// With `true`, each rate sums the pairs among local particles first, during the
+    /// exchange, and the pairs with a halo particle once it has arrived. That hides the
+    /// messages behind the interior's work, but changes the order in which a row near a
+    /// cut adds its terms: the fields then agree with the one-process run within
+    /// round-off (tested within 1e-12 relative), not bit for bit. Exchanges that carry
+    /// positions (the first after moving particles moved) wait for the halo first.
+    pub fn overlap(mut self, overlap: bool) -> Self {
+        self.overlap = overlap;
         self
     }
 
@@ -294,27 +310,43 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         which: crate::equations::HaloFields,
         positions: bool,
     ) {
+        self.refresh_while(particles, which, positions, &mut |_| {});
+    }
+
+    fn overlaps(&self) -> bool {
+        self.overlap
+    }
+
+    fn refresh_while(
+        &mut self,
+        particles: &mut Particles<T, D>,
+        which: crate::equations::HaloFields,
+        positions: bool,
+        work: &mut dyn FnMut(&Particles<T, D>),
+    ) {
         let start = std::time::Instant::now();
         let per =
             usize::from(which.drho) + if which.u { D } else { 0 } + if positions { D } else { 0 };
-        let fields = particles.fields_mut();
-        self.send.clear();
-        self.send_ranges.clear();
-        for (q, list) in &self.plan.sends {
-            let start = self.send.len();
-            for &i in list {
-                let i = i as usize;
-                if which.drho {
-                    self.send.push(fields.drho[i].as_f64());
+        {
+            let (drho, u, x) = (particles.drho(), particles.u(), particles.x());
+            self.send.clear();
+            self.send_ranges.clear();
+            for (q, list) in &self.plan.sends {
+                let start = self.send.len();
+                for &i in list {
+                    let i = i as usize;
+                    if which.drho {
+                        self.send.push(drho[i].as_f64());
+                    }
+                    if which.u {
+                        self.send.extend(u[i].iter().map(|v| v.as_f64()));
+                    }
+                    if positions {
+                        self.send.extend(x[i].iter().map(|v| v.as_f64()));
+                    }
                 }
-                if which.u {
-                    self.send.extend(fields.u[i].iter().map(|v| v.as_f64()));
-                }
-                if positions {
-                    self.send.extend(fields.x[i].iter().map(|v| v.as_f64()));
-                }
+                self.send_ranges.push((*q, start..self.send.len()));
             }
-            self.send_ranges.push((*q, start..self.send.len()));
         }
         self.receive_ranges.clear();
         let mut end = 0;
@@ -323,12 +355,23 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
             end += per * list.len();
         }
         self.receive.resize(end, 0.0);
-        self.comm.exchange(
-            &self.send,
-            &self.send_ranges,
-            &mut self.receive,
-            &self.receive_ranges,
-        );
+        // The work's time is not the exchange's.
+        let mut working = 0.0;
+        {
+            let local: &Particles<T, D> = particles;
+            self.comm.exchange_while(
+                &self.send,
+                &self.send_ranges,
+                &mut self.receive,
+                &self.receive_ranges,
+                &mut || {
+                    let begun = std::time::Instant::now();
+                    work(local);
+                    working += begun.elapsed().as_secs_f64();
+                },
+            );
+        }
+        let fields = particles.fields_mut();
         let mut k = 0;
         for (_, list) in &self.plan.receives {
             for &i in list {
@@ -356,7 +399,7 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         self.traffic.exchanges += 1;
         self.traffic.values_sent += self.send.len() as u64;
         self.traffic.messages_sent += self.send_ranges.len() as u64;
-        self.traffic.seconds += start.elapsed().as_secs_f64();
+        self.traffic.seconds += start.elapsed().as_secs_f64() - working;
     }
 
     fn reduce(&self, values: &mut [f64], op: Reduce) {

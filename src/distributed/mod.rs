@@ -7,7 +7,9 @@
 //! rate evaluation reads of the halo before it, hands moving particles to the rank
 //! whose slab holds them, and agrees on every decision (the time step's check,
 //! blow-up, the observer's stop). The owned fields are bitwise those of the
-//! one-process run. The [`Simulation`](crate::Simulation) API is
+//! one-process run; with [`Distributed::overlap`] the pairs that need no halo particle
+//! are summed while the halo travels, within round-off of it. The
+//! [`Simulation`](crate::Simulation) API is
 //! the same; [`Simulation::owns`](crate::Simulation::owns) says which of a rank's
 //! particles are its own, and [`RunStats`](crate::RunStats) counts over all ranks.
 //!
@@ -49,7 +51,8 @@ pub struct Traffic {
     /// Values sent (each 8 bytes, an `f64`).
     pub values_sent: u64,
     /// Wall time in the exchanges (s): packing, the messages (waiting for the peers
-    /// included) and unpacking.
+    /// included) and unpacking; not the work done while the messages travel
+    /// ([`Distributed::overlap`]).
     pub seconds: f64,
 }
 
@@ -101,6 +104,25 @@ pub trait Distribution<T: Real, const D: usize> {
         fields: crate::equations::HaloFields,
         positions: bool,
     );
+
+    /// Whether the rates evaluate the pairs without a halo particle while the halo
+    /// travels ([`refresh_while`](Self::refresh_while)); `false` by default.
+    fn overlaps(&self) -> bool {
+        false
+    }
+
+    /// [`refresh`](Self::refresh), running `work` on the particles (their halo not yet
+    /// refreshed) while the messages travel. The default refreshes, then runs `work`.
+    fn refresh_while(
+        &mut self,
+        particles: &mut Particles<T, D>,
+        fields: crate::equations::HaloFields,
+        positions: bool,
+        work: &mut dyn FnMut(&Particles<T, D>),
+    ) {
+        self.refresh(particles, fields, positions);
+        work(particles);
+    }
 
     /// Reduces `values` over the ranks, element-wise.
     fn reduce(&self, values: &mut [f64], op: crate::distributed::Reduce);

@@ -17,8 +17,9 @@ const GATHER_TAG: i32 = 0x5ad;
 /// `mpi::initialize()` and keep the `Universe` it returns alive while this is used
 /// (MPI is finalised when it is dropped).
 ///
-/// The halo exchange posts every receive and send at once (non-blocking) and waits for
-/// all of them; reductions are `MPI_Allreduce`.
+/// The halo exchange posts every receive and send at once (non-blocking), runs the
+/// work given to [`exchange_while`](super::Communicator::exchange_while) meanwhile, and
+/// waits for all of them; reductions are `MPI_Allreduce`.
 ///
 /// ```no_run
 /// use sph_acoustics::distributed::{Communicator as _, MpiComm};
@@ -74,6 +75,18 @@ impl super::Communicator for MpiComm {
         receive: &mut [f64],
         receives: &[(usize, Range<usize>)],
     ) {
+        self.exchange_while(send, sends, receive, receives, &mut || {});
+    }
+
+    /// Posts every receive and send, runs `work`, then waits for all of them.
+    fn exchange_while(
+        &self,
+        send: &[f64],
+        sends: &[(usize, Range<usize>)],
+        receive: &mut [f64],
+        receives: &[(usize, Range<usize>)],
+        work: &mut dyn FnMut(),
+    ) {
         let world = self.comm();
         mpi::request::multiple_scope(sends.len() + receives.len(), |scope, requests| {
             // Disjoint receive windows, in the order of `receives` (ascending, contiguous).
@@ -100,6 +113,7 @@ impl super::Communicator for MpiComm {
             // The statuses of the finished requests (the collection's own storage is
             // reserved by `multiple_scope`).
             let mut done = Vec::with_capacity(sends.len() + receives.len());
+            work();
             requests.wait_all(&mut done);
         });
     }

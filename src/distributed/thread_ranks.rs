@@ -119,9 +119,22 @@ impl Communicator for ThreadRanks {
         receive: &mut [f64],
         receives: &[(usize, core::ops::Range<usize>)],
     ) {
+        self.exchange_while(send, sends, receive, receives, &mut || {});
+    }
+
+    /// Sends, runs `work`, then receives.
+    fn exchange_while(
+        &self,
+        send: &[f64],
+        sends: &[(usize, core::ops::Range<usize>)],
+        receive: &mut [f64],
+        receives: &[(usize, core::ops::Range<usize>)],
+        work: &mut dyn FnMut(),
+    ) {
         for (to, range) in sends {
             self.send(*to, send[range.clone()].to_vec());
         }
+        work();
         for (from, range) in receives {
             let values = self.receive(*from);
             assert_eq!(

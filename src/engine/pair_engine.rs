@@ -133,16 +133,8 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
         particles: &Particles<T, D>,
         out: &mut [T],
     ) -> u64 {
-        let tiny = flush_threshold::<T>();
-        evaluate::<T, D, Continuity, E, K>(
-            equations,
-            context,
-            particles,
-            &mut self.density,
-            out,
-            T::zero(),
-            |rate| if rate.abs() >= tiny { rate } else { T::zero() },
-        )
+        self.begin_density_rate(equations, context, particles);
+        self.end_density_rate(equations, context, None, particles, out)
     }
 
     /// Writes `du/dt` (m/s^2) of every particle into `out[..n]`; see
@@ -157,10 +149,71 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
         particles: &Particles<T, D>,
         out: &mut [[T; D]],
     ) -> u64 {
+        self.begin_velocity_rate(equations, context, particles);
+        self.end_velocity_rate(equations, context, None, particles, out)
+    }
+
+    /// The first part of [`density_rate`](Self::density_rate): every particle's values
+    /// and the pairs of `context.pairs`. A distributed rate runs it while the halo
+    /// travels, with the pairs that join no halo particle.
+    pub(crate) fn begin_density_rate<K: Kernel<T, D>>(
+        &mut self,
+        equations: &E,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+    ) {
+        begin::<T, D, Continuity, E, K>(equations, context, particles, &mut self.density);
+    }
+
+    /// The rest of [`density_rate`](Self::density_rate) after
+    /// [`begin_density_rate`](Self::begin_density_rate) with the same particles: with
+    /// `outer`, the halo particles' values again (the halo has arrived) and the pairs of
+    /// `outer`; then every row's finish.
+    pub(crate) fn end_density_rate<K: Kernel<T, D>>(
+        &mut self,
+        equations: &E,
+        context: &PairContext<'_, T, D, K>,
+        outer: Option<&PairList<T, D>>,
+        particles: &Particles<T, D>,
+        out: &mut [T],
+    ) -> u64 {
         let tiny = flush_threshold::<T>();
-        evaluate::<T, D, Momentum, E, K>(
+        end::<T, D, Continuity, E, K>(
             equations,
             context,
+            outer,
+            particles,
+            &mut self.density,
+            out,
+            T::zero(),
+            |rate| if rate.abs() >= tiny { rate } else { T::zero() },
+        )
+    }
+
+    /// [`begin_density_rate`](Self::begin_density_rate) for the velocity rate.
+    pub(crate) fn begin_velocity_rate<K: Kernel<T, D>>(
+        &mut self,
+        equations: &E,
+        context: &PairContext<'_, T, D, K>,
+        particles: &Particles<T, D>,
+    ) {
+        begin::<T, D, Momentum, E, K>(equations, context, particles, &mut self.velocity);
+    }
+
+    /// [`end_density_rate`](Self::end_density_rate) for the velocity rate.
+    pub(crate) fn end_velocity_rate<K: Kernel<T, D>>(
+        &mut self,
+        equations: &E,
+        context: &PairContext<'_, T, D, K>,
+        outer: Option<&PairList<T, D>>,
+        particles: &Particles<T, D>,
+        out: &mut [[T; D]],
+    ) -> u64 {
+        let tiny = flush_threshold::<T>();
+        end::<T, D, Momentum, E, K>(
+            equations,
+            context,
+            outer,
             particles,
             &mut self.velocity,
             out,
@@ -191,78 +244,31 @@ fn block_rows<T: Real, const D: usize>(pairs: &PairList<T, D>) -> usize {
     }
 }
 
-/// One rate of `equation`: initialize, pair loop, finish (see [`PairEquation`]).
-#[allow(clippy::too_many_arguments)]
-fn evaluate<T, const D: usize, R, P, K>(
+/// One particle's state as the equation sees it.
+#[inline(always)]
+fn state<T: Real, const D: usize>(particles: &Particles<T, D>, k: usize) -> ParticleState<T, D> {
+    ParticleState {
+        x: particles.x()[k],
+        u: particles.u()[k],
+        drho: particles.drho()[k],
+        mass: particles.mass()[k],
+        index: k,
+    }
+}
+
+/// The pair loop of `equation` over `pairs` into `cells`.
+fn loop_over<T, const D: usize, R, P, K>(
     equation: &P,
     context: &PairContext<'_, T, D, K>,
-    particles: &Particles<T, D>,
-    cells: &mut Vec<Cell<P::Values, P::Sum>>,
-    out: &mut [P::Rate],
-    zero: P::Rate,
-    flush: impl Fn(P::Rate) -> P::Rate + Sync,
-) -> u64
-where
+    pairs: &PairList<T, D>,
+    x: &[[T; D]],
+    cells: &mut [Cell<P::Values, P::Sum>],
+) where
     T: Real,
     P: PairEquation<T, D, R>,
     K: Kernel<T, D>,
 {
-    let n = particles.len();
-    let pairs = context.pairs;
-    assert_eq!(pairs.len(), n, "pair list and particles disagree");
-    assert!(out.len() >= n, "rate buffer shorter than the particles");
-    let out = &mut out[..n];
-    let (x, u, drho, mass, role) = (
-        &particles.x()[..n],
-        &particles.u()[..n],
-        &particles.drho()[..n],
-        &particles.mass()[..n],
-        &particles.role()[..n],
-    );
-    let state = |x: &[T; D], u: &[T; D], drho: &T, mass: &T, index: usize| ParticleState {
-        x: *x,
-        u: *u,
-        drho: *drho,
-        mass: *mass,
-        index,
-    };
-    let in_parallel = use_parallel(pairs.pair_count());
-
-    // 1. The values every pair reads, and empty sums: one map over zipped slices.
-    let empty = equation.empty_sum();
-    let initialize = |r: core::ops::Range<usize>| {
-        let start = r.start;
-        x[r.clone()]
-            .iter()
-            .zip(&u[r.clone()])
-            .zip(&drho[r.clone()])
-            .zip(&mass[r])
-            .enumerate()
-            .map(move |(k, (((x, u), drho), mass))| Cell {
-                values: equation.initialize(&state(x, u, drho, mass, start + k)),
-                sum: empty,
-            })
-    };
-    cells.clear();
-    #[cfg(feature = "parallel")]
-    if in_parallel {
-        use rayon::prelude::*;
-        cells.resize(n, initialize(0..1).next().expect("n > 0 in parallel"));
-        cells
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                let r = c * CHUNK..(c * CHUNK + chunk.len());
-                for (cell, value) in chunk.iter_mut().zip(initialize(r)) {
-                    *cell = value;
-                }
-            });
-    }
-    if !in_parallel {
-        cells.extend(initialize(0..n));
-    }
-
-    // 2. The pair loop.
+    assert_eq!(pairs.len(), cells.len(), "pair list and particles disagree");
     // SAFETY: `PairList::build` keeps every index below `pairs.len() == n`, the length of
     // `x` and `cells`, and its parallel blocks' reach below `block_rows`.
     with_gradients!(pairs, context.kernel, context.h, x, g => unsafe {
@@ -275,9 +281,115 @@ where
             cells,
         )
     });
-    let cells = &cells[..];
+}
 
-    // 3. The finish of every fluid row, image terms first.
+/// The first two passes of one rate of `equation` (see [`PairEquation`]): every
+/// particle's values and empty sums, then the pair loop over `context.pairs`.
+fn begin<T, const D: usize, R, P, K>(
+    equation: &P,
+    context: &PairContext<'_, T, D, K>,
+    particles: &Particles<T, D>,
+    cells: &mut Vec<Cell<P::Values, P::Sum>>,
+) where
+    T: Real,
+    P: PairEquation<T, D, R>,
+    K: Kernel<T, D>,
+{
+    let n = particles.len();
+    let pairs = context.pairs;
+    assert_eq!(pairs.len(), n, "pair list and particles disagree");
+    let (x, u, drho, mass) = (
+        &particles.x()[..n],
+        &particles.u()[..n],
+        &particles.drho()[..n],
+        &particles.mass()[..n],
+    );
+    let empty = equation.empty_sum();
+    // One map over zipped slices.
+    let initialize = |r: core::ops::Range<usize>| {
+        let start = r.start;
+        x[r.clone()]
+            .iter()
+            .zip(&u[r.clone()])
+            .zip(&drho[r.clone()])
+            .zip(&mass[r])
+            .enumerate()
+            .map(move |(k, (((x, u), drho), mass))| Cell {
+                values: equation.initialize(&ParticleState {
+                    x: *x,
+                    u: *u,
+                    drho: *drho,
+                    mass: *mass,
+                    index: start + k,
+                }),
+                sum: empty,
+            })
+    };
+    cells.clear();
+    #[cfg(feature = "parallel")]
+    if use_parallel(pairs.pair_count()) {
+        use rayon::prelude::*;
+        cells.resize(n, initialize(0..1).next().expect("n > 0 in parallel"));
+        cells
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let r = c * CHUNK..(c * CHUNK + chunk.len());
+                for (cell, value) in chunk.iter_mut().zip(initialize(r)) {
+                    *cell = value;
+                }
+            });
+        loop_over::<T, D, R, P, K>(equation, context, pairs, x, cells);
+        return;
+    }
+    cells.extend(initialize(0..n));
+    loop_over::<T, D, R, P, K>(equation, context, pairs, x, cells);
+}
+
+/// The rest of one rate after [`begin`] with the same particles: with `outer`, the
+/// halo particles' values again and the pair loop over `outer`; then the finish of
+/// every fluid row, image terms first. Returns the fluid entries of both lists plus the
+/// image terms.
+#[allow(clippy::too_many_arguments)]
+fn end<T, const D: usize, R, P, K>(
+    equation: &P,
+    context: &PairContext<'_, T, D, K>,
+    outer: Option<&PairList<T, D>>,
+    particles: &Particles<T, D>,
+    cells: &mut [Cell<P::Values, P::Sum>],
+    out: &mut [P::Rate],
+    zero: P::Rate,
+    flush: impl Fn(P::Rate) -> P::Rate + Sync,
+) -> u64
+where
+    T: Real,
+    P: PairEquation<T, D, R>,
+    K: Kernel<T, D>,
+{
+    let n = particles.len();
+    assert_eq!(cells.len(), n, "the rate was begun for other particles");
+    assert!(out.len() >= n, "rate buffer shorter than the particles");
+    let out = &mut out[..n];
+    let (x, u, drho, mass, role) = (
+        &particles.x()[..n],
+        &particles.u()[..n],
+        &particles.drho()[..n],
+        &particles.mass()[..n],
+        &particles.role()[..n],
+    );
+    let mut entries = context.pairs.fluid_entries();
+    if let Some(outer) = outer {
+        for (k, cell) in cells.iter_mut().enumerate() {
+            if role[k] == Role::Halo {
+                cell.values = equation.initialize(&state(particles, k));
+            }
+        }
+        loop_over::<T, D, R, P, K>(equation, context, outer, x, cells);
+        entries += outer.fluid_entries();
+    }
+    let cells = &cells[..];
+    let in_parallel = use_parallel(context.pairs.pair_count());
+
     let images = RowContext {
         kernel: context.kernel,
         h: context.h,
@@ -302,7 +414,14 @@ where
                 if equation.has_images() {
                     count += equation.add_images(&images, k, &cell.values, &mut sum);
                 }
-                flush(equation.finish(&state(x, u, drho, mass, k), sum))
+                let particle = ParticleState {
+                    x: *x,
+                    u: *u,
+                    drho: *drho,
+                    mass: *mass,
+                    index: k,
+                };
+                flush(equation.finish(&particle, sum))
             } else {
                 zero
             };
@@ -320,8 +439,11 @@ where
         finish(0, out)
     };
     #[cfg(not(feature = "parallel"))]
-    let image_terms = finish(0, out);
-    pairs.fluid_entries() + image_terms
+    let image_terms = {
+        let _ = in_parallel;
+        finish(0, out)
+    };
+    entries + image_terms
 }
 
 /// Both rates of `equations` for `particles` in open space, from the full neighbour list

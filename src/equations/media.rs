@@ -111,7 +111,7 @@ struct Factors<T> {
 /// with `K = rho0 c0^2`. The pair terms are antisymmetric, so the discrete energy
 /// $\sum_i V_i \left(p_i^2 / 2K_i + \rho_i |\mathbf u_i|^2 / 2\right)$ is conserved
 /// at any contrast, and pressure and velocity, not density, are what the pairs
-/// exchange across an interface. In one medium this is [`LinearAcoustics`]
+/// exchange across an interface. In one medium this is [`LinearAcoustics`](crate::LinearAcoustics)
 /// (strict); a one-medium scene should use that, which keeps no region to test per
 /// particle. A [`LatticeScene`](crate::LatticeScene) built with the background's
 /// density gives the right masses for any number of media.

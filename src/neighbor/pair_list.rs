@@ -173,6 +173,31 @@ impl<T: Real, const D: usize> PairList<T, D> {
     /// If `role` does not have one entry per row, or a row names a particle beyond the
     /// last row.
     pub fn build(&mut self, full: &NeighborList, role: &[Role]) {
+        self.build_where(full, role, |_, _| true);
+    }
+
+    /// Builds this list with the pairs of [`build`](Self::build) that join no
+    /// [`Role::Halo`] particle, and `outer` with those that do: the two lists together
+    /// hold every pair once, and their [`fluid_entries`](Self::fluid_entries) add up to
+    /// the one list's. A distributed rate sums this list while the halo travels and
+    /// `outer` once it has arrived.
+    ///
+    /// # Panics
+    /// As [`build`](Self::build).
+    pub fn build_split(&mut self, outer: &mut Self, full: &NeighborList, role: &[Role]) {
+        let halo = |i: usize, j: usize| role[i] == Role::Halo || role[j] == Role::Halo;
+        self.build_where(full, role, |i, j| !halo(i, j));
+        outer.build_where(full, role, halo);
+    }
+
+    /// [`build`](Self::build) with the pairs `(i, j)` for which `keep(i, j)`; the fluid
+    /// entries counted are those kept.
+    fn build_where(
+        &mut self,
+        full: &NeighborList,
+        role: &[Role],
+        keep: impl Fn(usize, usize) -> bool,
+    ) {
         let n = full.len();
         assert_eq!(role.len(), n, "one role per neighbour-list row");
         self.offsets.clear();
@@ -184,13 +209,13 @@ impl<T: Real, const D: usize> PairList<T, D> {
             let row = full.neighbors(i);
             let fluid_i = role[i] == Role::Fluid;
             if fluid_i {
-                self.fluid_entries += row.len() as u64;
+                self.fluid_entries += row.iter().filter(|&&j| keep(i, j as usize)).count() as u64;
             }
             // Rows are ascending: the half row is a suffix.
             let start = row.partition_point(|&j| (j as usize) <= i);
             for &j in &row[start..] {
                 // Indexing `role` checks `j < n`.
-                if role[j as usize] == Role::Fluid || fluid_i {
+                if (role[j as usize] == Role::Fluid || fluid_i) && keep(i, j as usize) {
                     self.firsts.push(i as u32);
                     self.indices.push(j);
                 }
@@ -442,4 +467,46 @@ pub(crate) fn gradient<T: Real, const D: usize, K: Kernel<T, D>>(
     h: T,
 ) -> [T; D] {
     gradient_from_factor(xij, gradient_factor(kernel, xij, h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbor::{AllPairs, NeighborSearch};
+    use proptest::prelude::*;
+
+    fn pairs_of(list: &PairList<f64, 2>) -> Vec<(u32, u32)> {
+        list.firsts()
+            .iter()
+            .zip(list.indices())
+            .map(|(&i, &j)| (i, j))
+            .collect()
+    }
+
+    proptest! {
+        /// The split lists hold every pair of the one list once, the outer one exactly
+        /// those with a halo particle, and their fluid entries add up.
+        #[test]
+        fn a_split_list_partitions_the_pairs(roles in proptest::collection::vec(0u8..3, 36)) {
+            let x: Vec<[f64; 2]> = (0..36).map(|k| [(k % 6) as f64 * 0.1, (k / 6) as f64 * 0.1]).collect();
+            let role: Vec<Role> = roles
+                .iter()
+                .map(|r| [Role::Fluid, Role::Driven, Role::Halo][*r as usize])
+                .collect();
+            let mut full = NeighborList::new();
+            AllPairs.find(&x, 0.25, &mut full);
+            let mut one = PairList::new();
+            one.build(&full, &role);
+            let (mut inner, mut outer) = (PairList::new(), PairList::new());
+            inner.build_split(&mut outer, &full, &role);
+            let halo = |(i, j): (u32, u32)| role[i as usize] == Role::Halo || role[j as usize] == Role::Halo;
+            prop_assert!(pairs_of(&inner).into_iter().all(|p| !halo(p)));
+            prop_assert!(pairs_of(&outer).into_iter().all(halo));
+            let mut both = [pairs_of(&inner), pairs_of(&outer)].concat();
+            both.sort_unstable();
+            prop_assert_eq!(both, pairs_of(&one));
+            prop_assert_eq!(inner.fluid_entries() + outer.fluid_entries(), one.fluid_entries());
+            prop_assert_eq!((inner.len(), outer.len()), (one.len(), one.len()));
+        }
+    }
 }
