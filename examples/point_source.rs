@@ -23,8 +23,10 @@
 //! centre, SPH and exact, with the analytic `a/r` (3D) or far-field `sqrt(a/r)` (2D)
 //! amplitude curve). The last line is `dim=.. rel_err=.. decay_measured=..
 //! decay_exact=.. decay_theory=.. amp_err=.. edge_p=.. dx=.. scheme=.. kernel=..
-//! h_ratio=.. courant=.. particles=.. steps=.. wall_s=..` (and `order=..` with
-//! `--convergence`).
+//! h_ratio=.. courant=.. particles=.. steps=.. ranks=.. precision=.. solve_s=.. wall_s=..` (and
+//! `order=..` with `--convergence`): `solve_s` is the build and the run, what the
+//! solution costs; `wall_s` adds the exact field's evaluation for the error measures
+//! (in 2D a quadrature per microphone and time).
 
 mod common;
 
@@ -74,6 +76,10 @@ struct Args {
     /// in 2D, 0.8 dx and 0.64 dx in 3D (dx / 2 would take 8 times the particles).
     #[arg(long)]
     convergence: bool,
+    /// Run the particles in single precision (`f32`; the exact field and the error
+    /// measures stay in `f64`).
+    #[arg(long)]
+    f32: bool,
     /// Output folder (default out/point_source_<dim>d).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -128,30 +134,39 @@ fn run(
         let _ = ranks;
         None
     };
-    struct Run2(PointSource, Comm);
+    /// The case, the ranks, and whether in `f32`.
+    struct Run2(PointSource, Comm, bool);
     impl KernelVisitor<2> for Run2 {
         type Output = Result<PointSourceOutcome>;
-        fn visit<K: Kernel<f64, 2> + Copy>(self, kernel: K) -> Self::Output {
-            match self.1 {
-                Some(comm) => self.0.run_2d_distributed::<f64, _, _>(kernel, comm),
-                None => self.0.run_2d_with::<f64, _>(kernel),
+        fn visit<K: Kernel<f64, 2> + Kernel<f32, 2> + Copy>(self, kernel: K) -> Self::Output {
+            match (self.1, self.2) {
+                (Some(comm), false) => self.0.run_2d_distributed::<f64, _, _>(kernel, comm),
+                (Some(comm), true) => self.0.run_2d_distributed::<f32, _, _>(kernel, comm),
+                (None, false) => self.0.run_2d_with::<f64, _>(kernel),
+                (None, true) => self.0.run_2d_with::<f32, _>(kernel),
             }
         }
     }
-    struct Run3(PointSource, Comm);
+    struct Run3(PointSource, Comm, bool);
     impl KernelVisitor<3> for Run3 {
         type Output = Result<PointSourceOutcome>;
-        fn visit<K: Kernel<f64, 3> + Copy>(self, kernel: K) -> Self::Output {
-            match self.1 {
-                Some(comm) => self.0.run_3d_distributed::<f64, _, _>(kernel, comm),
-                None => self.0.run_3d_with::<f64, _>(kernel),
+        fn visit<K: Kernel<f64, 3> + Kernel<f32, 3> + Copy>(self, kernel: K) -> Self::Output {
+            match (self.1, self.2) {
+                (Some(comm), false) => self.0.run_3d_distributed::<f64, _, _>(kernel, comm),
+                (Some(comm), true) => self.0.run_3d_distributed::<f32, _, _>(kernel, comm),
+                (None, false) => self.0.run_3d_with::<f64, _>(kernel),
+                (None, true) => self.0.run_3d_with::<f32, _>(kernel),
             }
         }
     }
     let outcome = if args.dim == 2 {
-        choice.kernel.with(choice.h_ratio, Run2(case, comm))??
+        choice
+            .kernel
+            .with(choice.h_ratio, Run2(case, comm, args.f32))??
     } else {
-        choice.kernel.with(choice.h_ratio, Run3(case, comm))??
+        choice
+            .kernel
+            .with(choice.h_ratio, Run3(case, comm, args.f32))??
     };
     // The slowest rank's wall time.
     Ok((outcome, ranks.max(start.elapsed().as_secs_f64())))
@@ -339,8 +354,8 @@ fn main() -> ExitCode {
             Ok((o, wall_s)) if !root => outcomes.push((o, wall_s, dx)),
             Ok((o, wall_s)) => {
                 println!(
-                    "dx={dx:.5} particles={} steps={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} amp_err={:.3e} edge_p={:.2e} wall_s={wall_s:.3}",
-                    o.stats.particles, o.stats.steps, o.rel_err, o.decay_measured, o.decay_exact, o.amp_err, o.edge_p
+                    "dx={dx:.5} particles={} steps={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} amp_err={:.3e} edge_p={:.2e} solve_s={:.3} wall_s={wall_s:.3}",
+                    o.stats.particles, o.stats.steps, o.rel_err, o.decay_measured, o.decay_exact, o.amp_err, o.edge_p, o.solve_s
                 );
                 for warning in &o.warnings {
                     eprintln!("warning: {warning}");
@@ -380,7 +395,7 @@ fn main() -> ExitCode {
         String::new()
     };
     println!(
-        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={:.4} particles={} steps={} ranks={} wall_s={:.3}{order}",
+        "dim={} rel_err={:.4e} decay_measured={:.4} decay_exact={:.4} decay_theory={} amp_err={:.3e} edge_p={:.2e} dx={:.5} scheme={} kernel={} h_ratio={} courant={:.4} particles={} steps={} ranks={} precision={} solve_s={:.3} wall_s={:.3}{order}",
         first.dim,
         first.rel_err,
         first.decay_measured,
@@ -396,6 +411,8 @@ fn main() -> ExitCode {
         first.stats.particles,
         first.stats.steps,
         first.stats.ranks,
+        if args.f32 { "f32" } else { "f64" },
+        first.solve_s,
         wall_s
     );
     ExitCode::SUCCESS

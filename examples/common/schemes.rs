@@ -313,8 +313,8 @@ impl Scheme {
 pub trait KernelVisitor<const D: usize> {
     /// What the visit returns.
     type Output;
-    /// Called once with the kernel.
-    fn visit<K: Kernel<f64, D> + Copy>(self, kernel: K) -> Self::Output;
+    /// Called once with the kernel (the same type serves `f64` and `f32` runs).
+    fn visit<K: Kernel<f64, D> + Kernel<f32, D> + Copy>(self, kernel: K) -> Self::Output;
 }
 
 impl KernelName {

@@ -33,6 +33,7 @@ mod sponge_tone_1d;
 pub use sponge_tone_1d::SpongeTone1d;
 
 mod point_source;
+mod radial_cache;
 
 pub use point_source::{PointSource, PointSourceOutcome};
 

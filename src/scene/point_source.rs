@@ -143,6 +143,10 @@ pub struct PointSourceOutcome {
     pub t_end: f64,
     /// Run statistics.
     pub stats: RunStats,
+    /// Wall time (s) of building the simulation and running it (the slowest rank's),
+    /// without the exact field's evaluation for the error measures: what the solution
+    /// costs.
+    pub solve_s: f64,
     /// The run's warnings ([`Simulation::warnings`](crate::Simulation::warnings)).
     pub warnings: Vec<Warning>,
 }
@@ -336,7 +340,7 @@ impl PointSource {
         self.simulate(
             kernel,
             domain,
-            self.cylindrical_wave::<T>()?,
+            super::radial_cache::CylindricalDrive::new(self.cylindrical_wave::<T>()?),
             -0.5,
             |r, t| exact.pressure(r, t),
         )
@@ -456,6 +460,7 @@ impl PointSource {
             StabilityCheck::Default
         };
         let eos = equations.clone();
+        let solve = std::time::Instant::now();
         let mut sim = SimulationBuilder::new(
             particles,
             equations,
@@ -492,6 +497,8 @@ impl PointSource {
             }
             ControlFlow::Continue(())
         })?;
+        let mut solve_s = [solve.elapsed().as_secs_f64()];
+        sim.reduce(&mut solve_s, Reduce::Max);
         let t_end = sim.t().as_f64();
         // The 3D wave leaves the pulsating sphere r = a at t = 0; the 2D wave leaves the
         // line source at the centre, so at radius a it is a's travel time late.
@@ -614,6 +621,7 @@ impl PointSource {
             domain_radius,
             t_end,
             stats,
+            solve_s: solve_s[0],
             warnings: sim.warnings(),
         })
     }

@@ -114,6 +114,11 @@ impl<T: Real> CylindricalWave<T> {
         &self.signal
     }
 
+    /// Sound speed (m/s).
+    pub fn c0(&self) -> T {
+        self.c0
+    }
+
     /// Centre (m).
     pub fn centre(&self) -> [T; 2] {
         self.centre
