@@ -741,6 +741,12 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         self.map_domain(|_| domain)
     }
 
+    /// The particles the simulation will be built from (on a rank of a scene generated
+    /// per rank, its share only).
+    pub fn particles(&self) -> &Particles<T, D> {
+        &self.particles
+    }
+
     /// The builder with its domain replaced by `f(domain)`: for example the domain made
     /// distributed with options,
     /// `.map_domain(|inner| Distributed::over(inner, comm).overlap(true))`.
@@ -964,13 +970,42 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
         if let Some(distribution) = self.domain.distribution_ref() {
             agree_on_scene(distribution, &self.particles, &self.settings)?;
         }
-        let skin = agree_ranks(&self.domain, self.validate())?;
+        let skin = agree_ranks(
+            &self.domain,
+            self.validate().and_then(|skin| {
+                // A share made for this rank keeps its particles and their order.
+                match self.domain.distribution_ref().and_then(|d| d.share()) {
+                    Some(_) if self.settings.trim != Trim::none() => Err(Error::InvalidParameter {
+                        name: "trim",
+                        value: f64::NAN,
+                        reason: "a scene generated per rank (parts_on_rank) cannot be trimmed",
+                    }),
+                    Some(_) if self.settings.spatial_order => Err(Error::InvalidParameter {
+                        name: "spatial_order",
+                        value: 1.0,
+                        reason:
+                            "a scene generated per rank (parts_on_rank) keeps the lattice order",
+                    }),
+                    Some((original, _)) if original.len() != self.particles.len() => {
+                        Err(Error::InvalidParameter {
+                            name: "particles",
+                            value: self.particles.len() as f64,
+                            reason: "the particles of a rank's share were added to or removed",
+                        })
+                    }
+                    _ => Ok(skin),
+                }
+            }),
+        )?;
         let untrimmed = self.particles.len();
         let (mut particles, mut original_indices) = self.settings.trim.apply(
             self.particles,
             self.kernel.support_radius(self.settings.h) + skin,
             &self.domain,
         )?;
+        if let Some((original, _)) = self.domain.distribution_ref().and_then(|d| d.share()) {
+            original_indices = original.to_vec();
+        }
         let trimmed = original_indices.len() < untrimmed;
         if self.settings.spatial_order {
             let order =
@@ -1143,14 +1178,21 @@ fn agree_on_scene<T: Real, const D: usize>(
     particles: &Particles<T, D>,
     settings: &BuilderSettings<T>,
 ) -> Result<()> {
-    let positions: f64 = particles
-        .x()
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (i % 7 + 1) as f64 * p.iter().map(|v| v.as_f64()).sum::<f64>())
-        .sum();
+    let (count, positions) = match distribution.share() {
+        // A share made for this rank: the generator's fingerprint of the whole scene.
+        Some((_, [count, checksum])) => (count, checksum),
+        None => (
+            particles.len() as f64,
+            particles
+                .x()
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i % 7 + 1) as f64 * p.iter().map(|v| v.as_f64()).sum::<f64>())
+                .sum(),
+        ),
+    };
     let fingerprint = [
-        ("particles", particles.len() as f64),
+        ("particles", count),
         ("positions", positions),
         ("h", settings.h.as_f64()),
         ("dt", settings.dt.as_f64()),

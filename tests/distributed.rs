@@ -453,3 +453,196 @@ fn two_media_match_the_serial_run_bitwise() {
     };
     check_ranks!(2, scene, 4e-4);
 }
+
+/// Runs a scene generated per rank (`LatticeScene::parts_on_rank`) on 1, 2 and 4 thread
+/// ranks and checks that the owned fields are bitwise those of the one-process run of
+/// the whole scene, and that no rank holds the whole scene.
+macro_rules! check_shares {
+    ($dim:literal, $serial:expr, $share:expr, $t_end:expr) => {{
+        let mut serial = $serial.build().unwrap();
+        serial.run($t_end).unwrap();
+        let expected: Fields<$dim> = owned_fields(&serial);
+        let whole = serial.particles().len();
+        for ranks in [1, 2, 4] {
+            let parts = ThreadRanks::run(ranks, |comm| {
+                let builder = $share(comm);
+                let held = builder.particles().len();
+                let mut sim = builder.build().unwrap();
+                sim.run($t_end).unwrap();
+                (owned_fields(&sim), held)
+            })
+            .unwrap();
+            if ranks > 1 {
+                assert!(parts.iter().all(|p| p.1 < whole), "{ranks} ranks hold less");
+            }
+            let mut joined: Fields<$dim> = parts.iter().flat_map(|p| p.0.clone()).collect();
+            joined.sort_by_key(|f| f.0);
+            assert_eq!(
+                joined.len(),
+                expected.len(),
+                "{ranks} ranks: every particle once"
+            );
+            for (a, b) in joined.iter().zip(&expected) {
+                assert_eq!(a, b, "{ranks} ranks: particle {} differs", a.0);
+            }
+        }
+    }};
+}
+
+#[test]
+fn scenes_generated_per_rank_match_the_serial_run_bitwise() {
+    // A driven 2D strip, standard SPH.
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let wave = || {
+        PlaneWave::new(
+            1.0,
+            2.0 * std::f64::consts::PI * 2000.0,
+            340.0,
+            1.2,
+            [1.0, 0.0],
+        )
+        .unwrap()
+    };
+    let strip = || {
+        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            .driven(Region::cuboid([0.0, 0.0], [0.04, 0.2]).unwrap())
+    };
+    let dt = 0.3 * h / 340.0;
+    check_shares!(
+        2,
+        strip()
+            .builder(common::strict(), wave(), h, dt)
+            .unwrap()
+            .search(CellList::new()),
+        |comm| strip()
+            .parts_on_rank(common::strict(), comm, 3.0 * h)
+            .unwrap()
+            .into_builder(wave(), h, dt)
+            .unwrap()
+            .search(CellList::new()),
+        4e-4
+    );
+    // A 3D box, the adjoint-corrected operators (a halo two supports deep), a pulse.
+    let cube = || {
+        LatticeScene::new(
+            Region::cuboid([0.0, 0.0, 0.0], [0.32, 0.06, 0.06]).unwrap(),
+            dx,
+            1.2,
+        )
+        .unwrap()
+    };
+    let pulse3 = |x: &[f64; 3]| (pulse(x, [0.06, 0.03, 0.03], 0.02), [0.0; 3]);
+    let serial_cube = {
+        let mut parts = cube()
+            .parts(AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap())
+            .unwrap();
+        parts.set_fields(pulse3);
+        parts
+            .into_builder(NoSource, h, 0.3 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_shares!(
+        3,
+        serial_cube,
+        |comm| {
+            let mut parts = cube()
+                .parts_on_rank(
+                    AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap(),
+                    comm,
+                    5.0 * h,
+                )
+                .unwrap();
+            parts.set_fields(pulse3);
+            parts
+                .into_builder(NoSource, h, 0.3 * h / 340.0)
+                .unwrap()
+                .search(CellList::new())
+        },
+        1e-4
+    );
+    // A 2D box periodic along the slab axis, a pulse across the seam.
+    let h = 1.5 * dx;
+    let ring = || {
+        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.5, 0.12]).unwrap(), dx, 1.2)
+            .unwrap()
+            .periodic([true, true])
+    };
+    let seam = |x: &[f64; 2]| (pulse(x, [0.02, 0.06], 0.03), [0.0; 2]);
+    let serial_ring = {
+        let mut parts = ring().parts(common::strict()).unwrap();
+        parts.set_fields(seam);
+        parts
+            .into_builder(NoSource, h, 0.3 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+    };
+    check_shares!(
+        2,
+        serial_ring,
+        |comm| {
+            let mut parts = ring()
+                .parts_on_rank(common::strict(), comm, 3.0 * h)
+                .unwrap();
+            parts.set_fields(seam);
+            parts
+                .into_builder(NoSource, h, 0.3 * h / 340.0)
+                .unwrap()
+                .search(CellList::new())
+        },
+        3e-4
+    );
+}
+
+#[test]
+fn a_share_too_narrow_for_the_halo_fails_on_every_rank() {
+    let dx = 0.01;
+    let h = 2.0 * dx;
+    let results = ThreadRanks::run(2, |comm| {
+        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.6, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            // The corrected operators need twice the support; this covers one.
+            .parts_on_rank(
+                AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap(),
+                comm,
+                2.2 * h,
+            )
+            .unwrap()
+            .into_builder(NoSource, h, 0.2 * h / 340.0)
+            .unwrap()
+            .search(CellList::new())
+            .build()
+            .err()
+    })
+    .unwrap();
+    for error in results {
+        assert!(
+            matches!(
+                error,
+                Some(Error::Decomposition { .. }) | Some(Error::RankFailed { .. })
+            ),
+            "{error:?}"
+        );
+    }
+}
+
+#[test]
+fn shares_of_different_lattices_fail_on_every_rank() {
+    let results = ThreadRanks::run(2, |comm| {
+        use sph_acoustics::distributed::Communicator;
+        let dx = if comm.rank() == 0 { 0.01 } else { 0.02 };
+        LatticeScene::new(Region::cuboid([0.0, 0.0], [0.6, 0.2]).unwrap(), dx, 1.2)
+            .unwrap()
+            .parts_on_rank(common::strict(), comm, 0.05)
+            .err()
+    })
+    .unwrap();
+    for error in results {
+        assert!(
+            matches!(error, Some(Error::MismatchedRanks { what: "lattice" })),
+            "{error:?}"
+        );
+    }
+}

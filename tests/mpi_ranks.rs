@@ -2,7 +2,8 @@
 //! starts this program under `mpirun` with 1, 2 and 4 ranks (`--oversubscribe`), and
 //! each run checks on every rank that the owned fields are bitwise those of the
 //! one-process run (2D standard SPH with a driven strip, 3D adjoint-corrected
-//! operators, a periodic box, moving particles that migrate), gathered on rank 0, that
+//! operators, a periodic box, moving particles that migrate, a scene generated per
+//! rank), gathered on rank 0, that
 //! with the interior summed while the halo travels they agree within 1e-12 relative,
 //! and that a bad decomposition and a mismatched scene fail on every rank without a
 //! hang.
@@ -207,6 +208,49 @@ fn checks(comm: &MpiComm) -> Result<(), String> {
         }
         println!(
             "mpi_ranks: 3d corrected overlapped on {} ranks within {worst:.1e} of the serial run",
+            comm.size()
+        );
+    }
+    // A scene generated per rank: no rank makes the whole scene.
+    let dx = 0.01;
+    let h = 1.3 * dx;
+    let strip = || {
+        sph_acoustics::lattice::LatticeScene::new(
+            sph_acoustics::lattice::Region::cuboid([0.0, 0.0], [0.5, 0.2]).unwrap(),
+            dx,
+            1.2,
+        )
+        .unwrap()
+    };
+    let mut parts = strip()
+        .parts_on_rank(common::strict(), comm, 3.0 * h)
+        .expect("a valid share");
+    parts.set_fields(|x| (common::pulse(x, [0.1, 0.1], 0.03), [0.0; 2]));
+    let mut sim = parts
+        .into_builder(NoSource, h, 0.3 * h / 340.0)
+        .expect("a valid share")
+        .search(CellList::new())
+        .build()
+        .expect("a valid scene");
+    sim.run(3e-4).expect("a stable run");
+    if let Some(rows) = gathered(comm, &sim) {
+        let mut whole = strip().parts(common::strict()).expect("a valid scene");
+        whole.set_fields(|x| (common::pulse(x, [0.1, 0.1], 0.03), [0.0; 2]));
+        let mut serial = whole
+            .into_builder(NoSource, h, 0.3 * h / 340.0)
+            .expect("a valid scene")
+            .search(CellList::new())
+            .build()
+            .expect("a valid scene");
+        serial.run(3e-4).expect("a stable run");
+        if rows != serial_rows(&serial) {
+            return Err(format!(
+                "2d generated per rank: {} ranks differ",
+                comm.size()
+            ));
+        }
+        println!(
+            "mpi_ranks: 2d generated per rank on {} ranks bitwise equal",
             comm.size()
         );
     }

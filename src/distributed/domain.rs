@@ -10,6 +10,22 @@ use crate::neighbor::{Domain, Open, PeriodicBox};
 use crate::particles::{Particles, Role};
 use crate::scalar::Real;
 
+/// What a scene generator that makes only this rank's part
+/// ([`LatticeScene::parts_on_rank`](crate::LatticeScene::parts_on_rank)) tells the
+/// build: the cuts it used, how far beyond the rank's slab it generated the particles,
+/// their scene indices, and the whole scene's fingerprint.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct RankShare {
+    pub(crate) cuts: SlabCuts,
+    /// The particles within this distance (m) of the slab are in the share.
+    pub(crate) cover: f64,
+    /// The scene index of each particle of the share.
+    pub(crate) original: Vec<usize>,
+    /// The whole scene's particle count and a checksum of its description, the same on
+    /// every rank.
+    pub(crate) fingerprint: [f64; 2],
+}
+
 /// The default [`Distributed::memory_per_rank`]: 16 GiB.
 pub const DEFAULT_MEMORY_PER_RANK: f64 = 16.0 * (1u64 << 30) as f64;
 
@@ -86,6 +102,8 @@ pub struct Distributed<C, B = Open> {
     margin: Option<f64>,
     memory_per_rank: f64,
     overlap: bool,
+    /// A share of the scene generated for this rank alone ([`RankShare`]).
+    share: Option<RankShare>,
     plan: RankPlan,
     cuts: Option<SlabCuts>,
     /// Positions of the owned particles when the ranks were cut (moving particles only).
@@ -119,6 +137,7 @@ impl<C: Communicator, B> Distributed<C, B> {
             margin: None,
             memory_per_rank: DEFAULT_MEMORY_PER_RANK,
             overlap: false,
+            share: None,
             plan: RankPlan::default(),
             cuts: None,
             x_at_cut: Vec::new(),
@@ -168,6 +187,12 @@ impl<C: Communicator, B> Distributed<C, B> {
     /// positions (the first after moving particles moved) wait for the halo first.
     pub fn overlap(mut self, overlap: bool) -> Self {
         self.overlap = overlap;
+        self
+    }
+
+    /// The same domain for a share of the scene made for this rank alone.
+    pub(crate) fn with_share(mut self, share: RankShare) -> Self {
+        self.share = Some(share);
         self
     }
 
@@ -247,7 +272,16 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
             (None, None) => 0.0,
         };
         let x = particles.x();
-        let axis = self.axis.unwrap_or_else(|| {
+        if let Some(share) = &self.share {
+            if self.axis.is_some_and(|a| a != share.cuts.axis) {
+                return Err(self.fail(
+                    "a scene generated per rank is cut across its own axis (0)",
+                    share.cuts.axis as f64,
+                ));
+            }
+        }
+        let axis = self.share.as_ref().map(|share| share.cuts.axis);
+        let axis = axis.or(self.axis).unwrap_or_else(|| {
             let extent: Vec<f64> = (0..D)
                 .map(|k| {
                     let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(lo, hi), p| {
@@ -265,7 +299,21 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
         });
         let width = reach.as_f64() * depth.max(1) as f64 + margin;
         let s: Vec<f64> = x.iter().map(|p| p[axis].as_f64()).collect();
-        let cuts = SlabCuts::balanced(&s, axis, ranks, width, periodic)?;
+        let cuts = match &self.share {
+            // Made for this rank: the cuts are the generator's, and its particles must
+            // reach as far as this run's halo.
+            Some(share) if share.cover < width => {
+                return Err(Error::Decomposition {
+                    ranks,
+                    reason: "the rank's share of the scene was generated for a narrower halo \
+                             than this run needs (a wider halo_width, in m)",
+                    extent: share.cover,
+                    width,
+                })
+            }
+            Some(share) => share.cuts.clone(),
+            None => SlabCuts::balanced(&s, axis, ranks, width, periodic)?,
+        };
         let fluid: Vec<bool> = particles.role().iter().map(|r| *r == Role::Fluid).collect();
         let plan = cuts.plan(&s, &fluid, width, rank);
         let bytes = plan.local.len() as f64 * bytes_per_particle;
@@ -315,6 +363,12 @@ impl<T: Real, const D: usize, C: Communicator, B: Domain<T, D>> Distribution<T, 
 
     fn overlaps(&self) -> bool {
         self.overlap
+    }
+
+    fn share(&self) -> Option<(&[usize], [f64; 2])> {
+        self.share
+            .as_ref()
+            .map(|share| (&share.original[..], share.fingerprint))
     }
 
     fn refresh_while(

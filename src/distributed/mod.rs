@@ -25,10 +25,11 @@ mod communicator;
 mod domain;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
-mod slabs;
+pub(crate) mod slabs;
 mod thread_ranks;
 
 pub use communicator::{Communicator, Reduce, SingleProcess};
+pub(crate) use domain::RankShare;
 pub use domain::{Distributed, DEFAULT_MEMORY_PER_RANK};
 #[cfg(feature = "mpi")]
 pub use mpi_comm::MpiComm;
@@ -104,6 +105,14 @@ pub trait Distribution<T: Real, const D: usize> {
         fields: crate::equations::HaloFields,
         positions: bool,
     );
+
+    /// For a share of the scene generated for this rank alone
+    /// ([`LatticeScene::parts_on_rank`](crate::LatticeScene::parts_on_rank)): the scene
+    /// index of each of its particles, and the whole scene's particle count and
+    /// checksum; `None` (the default) when every rank was given the whole scene.
+    fn share(&self) -> Option<(&[usize], [f64; 2])> {
+        None
+    }
 
     /// Whether the rates evaluate the pairs without a halo particle while the halo
     /// travels ([`refresh_while`](Self::refresh_while)); `false` by default.

@@ -51,19 +51,6 @@ impl SlabCuts {
             None => (min, max),
         };
         let extent = hi - lo;
-        let room = if width > 0.0 {
-            (extent / width).floor()
-        } else {
-            f64::INFINITY
-        };
-        if ranks > 1 && (room.is_nan() || room < ranks as f64) {
-            return Err(Error::Decomposition {
-                ranks,
-                reason: "the scene is thinner along the slab axis than one halo width a rank",
-                extent,
-                width,
-            });
-        }
         let bin = width / BINS_PER_WIDTH;
         let bins = if bin > 0.0 {
             ((extent / bin).ceil() as usize).clamp(1, MAX_BINS)
@@ -80,7 +67,47 @@ impl SlabCuts {
             };
             counts[k] += 1;
         }
-        let total = wrapped.len();
+        let slabs = Self::from_histogram(axis, ranks, width, periodic, (lo, hi), &counts)?;
+        // Every slab holds particles.
+        let mut owned = vec![0usize; ranks];
+        for &v in s {
+            owned[slabs.owner(v)] += 1;
+        }
+        if owned.contains(&0) {
+            return Err(Self::empty_or_thin(ranks, extent, width));
+        }
+        Ok(slabs)
+    }
+
+    /// Cuts balanced by a histogram: `counts[k]` particles in the `k`-th of equal bins
+    /// between `lo` and `hi` (m, along `axis`), each cut at the bin edge nearest to its
+    /// share. Checks that the inner slabs are at least `width` thick (and `hi - lo`
+    /// holds a width a rank); the caller checks that every slab holds particles.
+    pub(crate) fn from_histogram(
+        axis: usize,
+        ranks: usize,
+        width: f64,
+        periodic: Option<(f64, f64)>,
+        (lo, hi): (f64, f64),
+        counts: &[usize],
+    ) -> Result<Self> {
+        let extent = hi - lo;
+        let room = if width > 0.0 {
+            (extent / width).floor()
+        } else {
+            f64::INFINITY
+        };
+        if ranks > 1 && (room.is_nan() || room < ranks as f64) || counts.is_empty() {
+            return Err(Error::Decomposition {
+                ranks,
+                reason: "the scene is thinner along the slab axis than one halo width a rank",
+                extent,
+                width,
+            });
+        }
+        let bins = counts.len();
+        let bin = extent / bins as f64;
+        let total: usize = counts.iter().sum();
         let mut cuts = Vec::with_capacity(ranks + 1);
         cuts.push(if periodic.is_some() {
             lo
@@ -107,31 +134,30 @@ impl SlabCuts {
         } else {
             f64::INFINITY
         });
-        let slabs = Self {
+        for r in 0..ranks {
+            let (a, b) = (cuts[r], cuts[r + 1]);
+            let thickness = b.min(hi) - a.max(lo);
+            let inner = r > 0 && r + 1 < ranks || periodic.is_some();
+            if ranks > 1 && inner && thickness < width {
+                return Err(Self::empty_or_thin(ranks, extent, width));
+            }
+        }
+        Ok(Self {
             axis,
             cuts,
             periodic,
-        };
-        // Every slab holds particles and is at least a halo width thick.
-        let mut owned = vec![0usize; ranks];
-        for &v in s {
-            owned[slabs.owner(v)] += 1;
+        })
+    }
+
+    /// The error of a slab that would be empty or thinner than the halo.
+    pub(crate) fn empty_or_thin(ranks: usize, extent: f64, width: f64) -> Error {
+        Error::Decomposition {
+            ranks,
+            reason: "a rank's slab would be empty or thinner than the halo: fewer ranks, \
+                     or a finer spacing, fills every slab",
+            extent,
+            width,
         }
-        for (r, &count) in owned.iter().enumerate() {
-            let (a, b) = (slabs.cuts[r], slabs.cuts[r + 1]);
-            let thickness = b.min(hi) - a.max(lo);
-            let inner = r > 0 && r + 1 < ranks || periodic.is_some();
-            if count == 0 || (ranks > 1 && inner && thickness < width) {
-                return Err(Error::Decomposition {
-                    ranks,
-                    reason: "a rank's slab would be empty or thinner than the halo: fewer ranks, \
-                             or a finer spacing, fills every slab",
-                    extent,
-                    width,
-                });
-            }
-        }
-        Ok(slabs)
     }
 
     /// The coordinate wrapped into the periodic box (unchanged in open space).

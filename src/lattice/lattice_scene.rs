@@ -463,6 +463,68 @@ where
         Ok((first, last, origin))
     }
 
+    /// Visits the scene's points whose cell index along axis 0 lies in `planes`, in
+    /// lattice order (axis 0 slowest): `visit(plane, x, role)`. Fails for a wall
+    /// through a point.
+    fn scan(
+        &self,
+        (first, last, origin): ([i64; D], [i64; D], [f64; D]),
+        planes: core::ops::Range<i64>,
+        mut visit: impl FnMut(i64, [T; D], Role),
+    ) -> Result<()> {
+        let dx = self.dx.as_f64();
+        let clearance = WALL_CLEARANCE * dx;
+        for plane in planes {
+            let mut m = first;
+            m[0] = plane;
+            'scan: loop {
+                let mut xi = [T::zero(); D];
+                for k in 0..D {
+                    xi[k] = T::of(origin[k] + (m[k] as f64 + 0.5) * dx);
+                }
+                let keep = (self.fill.is_cuboid() || self.fill.contains(&xi))
+                    && !self.excluded.iter().any(|r| r.contains(&xi));
+                let mut behind = false;
+                if keep {
+                    for (w, wall) in self.walls.as_slice().iter().enumerate() {
+                        let d = wall.signed_distance(&xi).as_f64();
+                        if d.abs() < clearance {
+                            return Err(Error::WallThroughParticle {
+                                wall: w,
+                                distance: d,
+                                clearance,
+                            });
+                        }
+                        // Behind a moving wall a point stays: the wall may uncover it.
+                        behind |= d < 0.0 && !wall.is_moving();
+                    }
+                }
+                if keep && !behind {
+                    let role = if self.driven.iter().any(|r| r.contains(&xi)) {
+                        Role::Driven
+                    } else {
+                        Role::Fluid
+                    };
+                    visit(plane, xi, role);
+                }
+                // Next multi-index within the plane, the last axis fastest.
+                let mut k = D;
+                loop {
+                    if k <= 1 {
+                        break 'scan;
+                    }
+                    k -= 1;
+                    m[k] += 1;
+                    if m[k] < last[k] {
+                        break;
+                    }
+                    m[k] = first[k];
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Number of lattice points the scene scans (the fill's bounding lattice box),
     /// an upper bound on the particles; fails as [`parts`](Self::parts) does for a
     /// misaligned box or too many points.
@@ -484,57 +546,14 @@ where
             what: "unbounded fill",
         })?;
         let domain = self.domain.domain(lo, hi, self.fill.is_cuboid())?;
-        let dx = self.dx.as_f64();
-        let clearance = WALL_CLEARANCE * dx;
         let mass = self.mass();
         let capacity: usize = (0..D).map(|k| (last[k] - first[k]) as usize).product();
         let mut x: Vec<[T; D]> = Vec::with_capacity(capacity);
         let mut role = Vec::with_capacity(capacity);
-        let mut m = first;
-        'scan: loop {
-            let mut xi = [T::zero(); D];
-            for k in 0..D {
-                xi[k] = T::of(origin[k] + (m[k] as f64 + 0.5) * dx);
-            }
-            let keep = (self.fill.is_cuboid() || self.fill.contains(&xi))
-                && !self.excluded.iter().any(|r| r.contains(&xi));
-            let mut behind = false;
-            if keep {
-                for (w, wall) in self.walls.as_slice().iter().enumerate() {
-                    let d = wall.signed_distance(&xi).as_f64();
-                    if d.abs() < clearance {
-                        return Err(Error::WallThroughParticle {
-                            wall: w,
-                            distance: d,
-                            clearance,
-                        });
-                    }
-                    // Behind a moving wall a point stays: the wall may uncover it.
-                    behind |= d < 0.0 && !wall.is_moving();
-                }
-            }
-            if keep && !behind {
-                x.push(xi);
-                role.push(if self.driven.iter().any(|r| r.contains(&xi)) {
-                    Role::Driven
-                } else {
-                    Role::Fluid
-                });
-            }
-            // Next multi-index, the last axis fastest.
-            let mut k = D;
-            loop {
-                if k == 0 {
-                    break 'scan;
-                }
-                k -= 1;
-                m[k] += 1;
-                if m[k] < last[k] {
-                    break;
-                }
-                m[k] = first[k];
-            }
-        }
+        self.scan((first, last, origin), first[0]..last[0], |_, xi, r| {
+            x.push(xi);
+            role.push(r);
+        })?;
         if !role.contains(&Role::Fluid) {
             return Err(Error::EmptyDomain {
                 what: "the scene holds no fluid particle",
@@ -558,6 +577,175 @@ where
             particles,
             equations: self.layers.wrap(self.walls.wrap(equations)),
             domain,
+            walls,
+            layers,
+        })
+    }
+
+    /// This rank's share of the scene, for a distributed run whose ranks never hold the
+    /// whole scene: every rank of `comm` calls it with the same scene, and each makes
+    /// only the particles within `halo_width` (m) of its own slab, with their indices in
+    /// the whole scene. The slabs are cut across axis 0 (orient the scene so that it is
+    /// the longest), balanced by particle count from a histogram of the lattice planes
+    /// that the ranks count together (each scans `1/ranks` of the planes, then its own
+    /// share).
+    ///
+    /// `halo_width` must cover the run's halo (`halo_depth x (support + skin)` plus the
+    /// migration margin; the build says when it does not, with
+    /// [`Error::Decomposition`]). The parts' domain is a
+    /// [`Distributed`](crate::distributed::Distributed) that knows the share: set its
+    /// options through the `domain` field (`parts.domain = parts.domain.overlap(true)`).
+    /// The run is then that of the whole scene distributed with
+    /// [`SimulationBuilder::distributed`]: bitwise the one-process run's fields (tested).
+    /// Every error is returned on every rank.
+    #[allow(clippy::type_complexity)]
+    pub fn parts_on_rank<E: AcousticEquations<T, D>, C: crate::distributed::Communicator>(
+        self,
+        equations: E,
+        comm: C,
+        halo_width: T,
+    ) -> Result<
+        SceneParts<
+            T,
+            D,
+            A::Equations<W::Equations<E>>,
+            crate::distributed::Distributed<C, B::Domain>,
+        >,
+    >
+    where
+        B::Domain: Domain<T, D>,
+    {
+        use crate::distributed::slabs::SlabCuts;
+        use crate::distributed::{Distributed, RankShare, Reduce};
+        let (rank, ranks) = (comm.rank(), comm.size());
+        let agreeing = Distributed::new(&comm);
+        let agree =
+            |local: Result<()>| crate::distributed::Distribution::<T, D>::agree(&agreeing, local);
+        // The lattice's own checks, on every rank together (a rank whose scene fails
+        // them must not leave the others waiting in the counts below).
+        let (lattice, checked) =
+            match positive("halo_width", halo_width.as_f64()).and_then(|_| self.index_ranges()) {
+                Ok(lattice) => (Some(lattice), Ok(())),
+                Err(e) => (None, Err(e)),
+            };
+        agree(checked)?;
+        let lattice = lattice.expect("checked on every rank");
+        let (first, last, origin) = lattice;
+        // Every rank must describe the same lattice before they count it together.
+        let mut description = vec![self.dx.as_f64(), D as f64];
+        description.extend(first.iter().chain(&last).map(|&v| v as f64));
+        description.extend(origin);
+        let mut low = description.clone();
+        let mut high = description;
+        comm.all_reduce(&mut low, Reduce::Min);
+        comm.all_reduce(&mut high, Reduce::Max);
+        if low != high {
+            return Err(Error::MismatchedRanks { what: "lattice" });
+        }
+        let planes = (last[0] - first[0]) as usize;
+        let dx = self.dx.as_f64();
+        // Pass 1: the particles (and fluid particles) of every plane, and which sponge
+        // layers cover fluid, each rank counting its planes.
+        let (begin, end) = (
+            first[0] + (planes * rank / ranks) as i64,
+            first[0] + (planes * (rank + 1) / ranks) as i64,
+        );
+        let mut counts = vec![0.0f64; 2 * planes];
+        let mut covers = vec![0.0f64; self.layers.as_slice().len()];
+        let counted = self.scan(lattice, begin..end, |plane, xi, role| {
+            let k = (plane - first[0]) as usize;
+            counts[k] += 1.0;
+            if role == Role::Fluid {
+                counts[planes + k] += 1.0;
+                for (layer, cover) in self.layers.as_slice().iter().zip(covers.iter_mut()) {
+                    if layer.sigma(&xi) > T::zero() {
+                        *cover = 1.0;
+                    }
+                }
+            }
+        });
+        agree(counted)?;
+        comm.all_reduce(&mut counts, Reduce::Sum);
+        comm.all_reduce(&mut covers, Reduce::Max);
+        if counts[planes..].iter().all(|&c| c == 0.0) {
+            return Err(Error::EmptyDomain {
+                what: "the scene holds no fluid particle",
+            });
+        }
+        if covers.contains(&0.0) {
+            return Err(Error::EmptyDomain {
+                what: "a sponge layer lies over no fluid particle (outside the domain)",
+            });
+        }
+        let (lo, hi) = self.fill.bounds().ok_or(Error::EmptyDomain {
+            what: "unbounded fill",
+        })?;
+        let domain = self.domain.domain(lo, hi, self.fill.is_cuboid())?;
+        let periodic = domain
+            .periodic_box()
+            .and_then(|b| b.periodic()[0].then(|| (b.lo()[0].as_f64(), b.length()[0].as_f64())));
+        let (lo0, hi0) = match periodic {
+            Some((lo, length)) => (lo, lo + length),
+            None => (
+                origin[0] + first[0] as f64 * dx,
+                origin[0] + last[0] as f64 * dx,
+            ),
+        };
+        let cover = halo_width.as_f64();
+        let per_plane: Vec<usize> = counts[..planes].iter().map(|&c| c as usize).collect();
+        let cuts = SlabCuts::from_histogram(0, ranks, cover, periodic, (lo0, hi0), &per_plane)?;
+        let centre = |k: usize| origin[0] + (first[0] as f64 + k as f64 + 0.5) * dx;
+        let mut owned = vec![0usize; ranks];
+        for (k, &count) in per_plane.iter().enumerate() {
+            owned[cuts.owner(centre(k))] += count;
+        }
+        if owned.contains(&0) {
+            return Err(SlabCuts::empty_or_thin(ranks, hi0 - lo0, cover));
+        }
+        // Pass 2: this rank's share, the planes within the halo width of its slab, with
+        // their scene indices (the planes before them come first in lattice order).
+        let mut offset = 0usize;
+        let mut share_planes = Vec::new();
+        for (k, &count) in per_plane.iter().enumerate() {
+            if cuts.distance(centre(k), rank) < cover {
+                share_planes.push((first[0] + k as i64, offset));
+            }
+            offset += count;
+        }
+        let total = offset;
+        let size: usize = share_planes
+            .iter()
+            .map(|&(plane, _)| per_plane[(plane - first[0]) as usize])
+            .sum();
+        let mut x: Vec<[T; D]> = Vec::with_capacity(size);
+        let mut role = Vec::with_capacity(size);
+        let mut original = Vec::with_capacity(size);
+        for &(plane, start) in &share_planes {
+            let before = x.len();
+            self.scan(lattice, plane..plane + 1, |_, xi, r| {
+                x.push(xi);
+                role.push(r);
+            })?;
+            original.extend(start..start + (x.len() - before));
+        }
+        let checksum: f64 = per_plane
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| (k % 7 + 1) as f64 * c as f64)
+            .sum();
+        let walls = self.walls.as_slice().to_vec();
+        let layers = self.layers.as_slice().to_vec();
+        let particles = Particles::at_rest(x, self.mass(), role)?;
+        let share = RankShare {
+            cuts,
+            cover,
+            original,
+            fingerprint: [total as f64, checksum],
+        };
+        Ok(SceneParts {
+            particles,
+            equations: self.layers.wrap(self.walls.wrap(equations)),
+            domain: Distributed::over(domain, comm).with_share(share),
             walls,
             layers,
         })
