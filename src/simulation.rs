@@ -184,6 +184,9 @@ where
     outer: PairList<T, D>,
     /// Whether `pairs` and `outer` are split so.
     overlap: bool,
+    /// With `overlap`: the halo particles, whose values the rates form again once the
+    /// halo has arrived.
+    halo: Vec<u32>,
     gradients_valid: bool,
     engine: PairEngine<T, D, E>,
     skin: T,
@@ -227,6 +230,10 @@ where
         if self.overlap {
             self.pairs
                 .build_split(&mut self.outer, &self.neighbors, self.particles.role());
+            let role = self.particles.role();
+            self.halo.clear();
+            self.halo
+                .extend((0..role.len() as u32).filter(|&i| role[i as usize] == Role::Halo));
         } else {
             self.pairs.build(&self.neighbors, self.particles.role());
         }
@@ -470,6 +477,7 @@ where
                 neighbors,
                 pairs,
                 outer,
+                halo,
                 engine,
                 equations,
                 ..
@@ -480,12 +488,16 @@ where
                 neighbors: &*neighbors,
                 pairs: &*pairs,
             };
-            if let Some(distribution) = domain.distribution() {
-                distribution.refresh_while(particles, fields, false, &mut |local| {
-                    engine.begin_density_rate(&*equations, &context, local)
-                });
+            match domain.distribution() {
+                Some(distribution) => {
+                    distribution.refresh_while(particles, fields, false, &mut |local| {
+                        engine.begin_density_rate(&*equations, &context, local)
+                    })
+                }
+                None => engine.begin_density_rate(&*equations, &context, particles),
             }
-            return engine.end_density_rate(&*equations, &context, Some(&*outer), particles, out);
+            let outer = Some((&*outer, &halo[..]));
+            return engine.end_density_rate(&*equations, &context, outer, particles, out);
         }
         self.refresh_halo(fields);
         self.update_gradients();
@@ -495,7 +507,7 @@ where
             neighbors: &self.neighbors,
             pairs: &self.pairs,
         };
-        let outer = self.overlap.then_some(&self.outer);
+        let outer = self.overlap.then_some((&self.outer, &self.halo[..]));
         self.engine
             .begin_density_rate(&self.equations, &context, &self.particles);
         self.engine
@@ -514,6 +526,7 @@ where
                 neighbors,
                 pairs,
                 outer,
+                halo,
                 engine,
                 equations,
                 ..
@@ -524,12 +537,16 @@ where
                 neighbors: &*neighbors,
                 pairs: &*pairs,
             };
-            if let Some(distribution) = domain.distribution() {
-                distribution.refresh_while(particles, fields, false, &mut |local| {
-                    engine.begin_velocity_rate(&*equations, &context, local)
-                });
+            match domain.distribution() {
+                Some(distribution) => {
+                    distribution.refresh_while(particles, fields, false, &mut |local| {
+                        engine.begin_velocity_rate(&*equations, &context, local)
+                    })
+                }
+                None => engine.begin_velocity_rate(&*equations, &context, particles),
             }
-            return engine.end_velocity_rate(&*equations, &context, Some(&*outer), particles, out);
+            let outer = Some((&*outer, &halo[..]));
+            return engine.end_velocity_rate(&*equations, &context, outer, particles, out);
         }
         self.refresh_halo(fields);
         self.update_gradients();
@@ -539,7 +556,7 @@ where
             neighbors: &self.neighbors,
             pairs: &self.pairs,
         };
-        let outer = self.overlap.then_some(&self.outer);
+        let outer = self.overlap.then_some((&self.outer, &self.halo[..]));
         self.engine
             .begin_velocity_rate(&self.equations, &context, &self.particles);
         self.engine
@@ -1055,6 +1072,7 @@ impl<T: Real, const D: usize, K, N, E, I, S, B> SimulationBuilder<T, D, K, N, E,
             pairs: PairList::with_storage(self.settings.gradient_storage),
             outer: PairList::with_storage(self.settings.gradient_storage),
             overlap: false,
+            halo: Vec::new(),
             gradients_valid: false,
             engine: PairEngine::new(),
             skin,

@@ -4,6 +4,10 @@
 //! with driven regions, mirror walls, sponges, a periodic box and moving particles; and
 //! every error reaches every rank (none waits for a rank that stopped). The same checks
 //! run over MPI in `tests/mpi_ranks.rs` (feature `mpi`, launched by `mpirun`).
+//!
+//! Not with the `parallel` feature, whose blocks of rows depend on the local numbering:
+//! its distributed fields agree with the serial ones within round-off, not bitwise.
+#![cfg(not(feature = "parallel"))]
 
 mod common;
 
@@ -79,6 +83,7 @@ macro_rules! check_ranks {
                 assert_eq!(stats.ranks, ranks);
                 assert_eq!(stats.fluid_particles, serial_stats.fluid_particles);
                 assert_eq!(stats.steps, serial_stats.steps);
+                assert_eq!(stats.interactions, serial_stats.interactions);
                 (owned_fields(&sim), sim.traffic())
             })
             .unwrap();
@@ -132,6 +137,8 @@ fn corrected_operators_walls_and_sponges_match_bitwise_in_2d() {
             .search(CellList::new())
     };
     check_ranks!(2, scene, 3e-4);
+    // Mirror images read halo values in the rows' finish, after the halo has arrived.
+    check_ranks!(2, scene, 3e-4, true);
 }
 
 #[test]

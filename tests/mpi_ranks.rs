@@ -306,6 +306,13 @@ fn ranks_main() -> ExitCode {
     };
     let comm = MpiComm::world(&universe);
     let result = checks(&comm);
+    // A failed comparison returns early on rank 0 only, while the others go on to the
+    // next collective: stop them all at once rather than wait for the time limit.
+    if let Err(message) = &result {
+        use mpi::topology::Communicator as _;
+        eprintln!("mpi_ranks: {message}");
+        universe.world().abort(1);
+    }
     // Every rank's verdict, so that all exit alike.
     let mut failed = [if result.is_err() { 1.0 } else { 0.0 }];
     comm.all_reduce(&mut failed, sph_acoustics::distributed::Reduce::Max);

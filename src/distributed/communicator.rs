@@ -73,9 +73,11 @@ pub trait Communicator: Sync {
 
     /// [`exchange`](Self::exchange), running `work` while the messages travel: the
     /// sends and receives are posted, `work` runs, and then the exchange waits for its
-    /// messages. `work` must not need what is received. The default runs `work` after
-    /// a plain exchange (no overlap); [`ThreadRanks`](crate::distributed::ThreadRanks)
-    /// and `MpiComm` overlap.
+    /// messages. `work` must not need what is received, and must not use this
+    /// communicator (on [`ThreadRanks`](crate::distributed::ThreadRanks) its messages
+    /// would be taken for the exchange's); under MPI a panic in `work` aborts the
+    /// process, since requests are still open. The default runs `work` after a plain
+    /// exchange (no overlap); `ThreadRanks` and `MpiComm` overlap.
     fn exchange_while(
         &self,
         send: &[f64],

@@ -53,7 +53,9 @@ pub const DEFAULT_MEMORY_PER_RANK: f64 = 16.0 * (1u64 << 30) as f64;
 /// **Results.** The local particles keep the scene's order, so that every owned row
 /// sums its pairs in the same order as the one-process run: the fields are bitwise
 /// those of the serial run (tested with 1, 2 and 4 ranks), except with the `parallel`
-/// feature, whose blocks of rows depend on the local numbering (within round-off then).
+/// feature, whose blocks of rows depend on the local numbering, and with
+/// [`overlap`](Self::overlap), where rows beside a cut add their halo pairs last
+/// (within round-off then).
 /// The stability estimate runs on each rank's part and takes the fastest mode over the
 /// ranks: the limit it reports can differ from the serial one in the last digits, and
 /// a time step from [`dt_fraction`](crate::SimulationBuilder::dt_fraction) with it.

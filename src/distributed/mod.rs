@@ -121,7 +121,8 @@ pub trait Distribution<T: Real, const D: usize> {
     }
 
     /// [`refresh`](Self::refresh), running `work` on the particles (their halo not yet
-    /// refreshed) while the messages travel. The default refreshes, then runs `work`.
+    /// refreshed) while the messages travel; `work` must not use the communicator
+    /// ([`Communicator::exchange_while`]). The default refreshes, then runs `work`.
     fn refresh_while(
         &mut self,
         particles: &mut Particles<T, D>,

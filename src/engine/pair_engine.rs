@@ -167,13 +167,13 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
 
     /// The rest of [`density_rate`](Self::density_rate) after
     /// [`begin_density_rate`](Self::begin_density_rate) with the same particles: with
-    /// `outer`, the halo particles' values again (the halo has arrived) and the pairs of
-    /// `outer`; then every row's finish.
+    /// `outer = (pairs, halo)`, the values of the particles `halo` again (the halo has
+    /// arrived) and the pairs of `pairs`; then every row's finish.
     pub(crate) fn end_density_rate<K: Kernel<T, D>>(
         &mut self,
         equations: &E,
         context: &PairContext<'_, T, D, K>,
-        outer: Option<&PairList<T, D>>,
+        outer: Option<(&PairList<T, D>, &[u32])>,
         particles: &Particles<T, D>,
         out: &mut [T],
     ) -> u64 {
@@ -205,7 +205,7 @@ impl<T: Real, const D: usize, E: AcousticEquations<T, D>> PairEngine<T, D, E> {
         &mut self,
         equations: &E,
         context: &PairContext<'_, T, D, K>,
-        outer: Option<&PairList<T, D>>,
+        outer: Option<(&PairList<T, D>, &[u32])>,
         particles: &Particles<T, D>,
         out: &mut [[T; D]],
     ) -> u64 {
@@ -346,15 +346,16 @@ fn begin<T, const D: usize, R, P, K>(
     loop_over::<T, D, R, P, K>(equation, context, pairs, x, cells);
 }
 
-/// The rest of one rate after [`begin`] with the same particles: with `outer`, the
-/// halo particles' values again and the pair loop over `outer`; then the finish of
+/// The rest of one rate after [`begin`] with the same particles: with `outer = (pairs,
+/// halo)`, the values of the particles `halo` again and the pair loop over `pairs`;
+/// then the finish of
 /// every fluid row, image terms first. Returns the fluid entries of both lists plus the
 /// image terms.
 #[allow(clippy::too_many_arguments)]
 fn end<T, const D: usize, R, P, K>(
     equation: &P,
     context: &PairContext<'_, T, D, K>,
-    outer: Option<&PairList<T, D>>,
+    outer: Option<(&PairList<T, D>, &[u32])>,
     particles: &Particles<T, D>,
     cells: &mut [Cell<P::Values, P::Sum>],
     out: &mut [P::Rate],
@@ -378,11 +379,10 @@ where
         &particles.role()[..n],
     );
     let mut entries = context.pairs.fluid_entries();
-    if let Some(outer) = outer {
-        for (k, cell) in cells.iter_mut().enumerate() {
-            if role[k] == Role::Halo {
-                cell.values = equation.initialize(&state(particles, k));
-            }
+    if let Some((outer, halo)) = outer {
+        for &k in halo {
+            let k = k as usize;
+            cells[k].values = equation.initialize(&state(particles, k));
         }
         loop_over::<T, D, R, P, K>(equation, context, outer, x, cells);
         entries += outer.fluid_entries();

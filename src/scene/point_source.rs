@@ -143,9 +143,10 @@ pub struct PointSourceOutcome {
     pub t_end: f64,
     /// Run statistics.
     pub stats: RunStats,
-    /// Wall time (s) of building the simulation and running it (the slowest rank's),
-    /// without the exact field's evaluation for the error measures: what the solution
-    /// costs.
+    /// Wall time (s) of building the simulation from the lattice and running it (the
+    /// slowest rank's), without the exact field's evaluation for the error measures:
+    /// what the solution costs. Placing the lattice points, before the build, is not
+    /// counted.
     pub solve_s: f64,
     /// The run's warnings ([`Simulation::warnings`](crate::Simulation::warnings)).
     pub warnings: Vec<Warning>,
