@@ -165,6 +165,51 @@ impl<T: Real, const D: usize> core::fmt::Debug for StepView<'_, T, D> {
     }
 }
 
+/// One rate of an `SphSystem` into `out`: the halo refreshed with the fields the rate
+/// reads, the engine's first part (values and the pairs of `pairs`), then the pairs with
+/// a halo particle and every row's finish. When overlapping, the first part runs while
+/// the halo travels.
+macro_rules! system_rate {
+    ($system:ident, $out:ident, $reads:ident, $begin:ident, $end:ident) => {{
+        let fields = $system.equations.$reads();
+        let overlapping = $system.overlapping();
+        if !overlapping {
+            $system.refresh_halo(fields);
+        }
+        $system.update_gradients();
+        let Self {
+            particles,
+            kernel,
+            h,
+            domain,
+            neighbors,
+            pairs,
+            outer,
+            halo,
+            overlap,
+            engine,
+            equations,
+            ..
+        } = $system;
+        let context = PairContext {
+            kernel: &*kernel,
+            h: *h,
+            neighbors: &*neighbors,
+            pairs: &*pairs,
+        };
+        match domain.distribution().filter(|_| overlapping) {
+            Some(distribution) => {
+                distribution.refresh_while(particles, fields, false, &mut |local| {
+                    engine.$begin(&*equations, &context, local)
+                })
+            }
+            None => engine.$begin(&*equations, &context, particles),
+        }
+        let outer = overlap.then_some((&*outer, &halo[..]));
+        engine.$end(&*equations, &context, outer, particles, $out)
+    }};
+}
+
 /// The physical part of a simulation: what the integrator sees through [`AcousticSystem`].
 #[derive(Debug, Clone)]
 struct SphSystem<T, const D: usize, K, N, E, S, B>
@@ -466,101 +511,23 @@ where
     }
 
     fn density_rate(&mut self, out: &mut [T]) -> u64 {
-        let fields = self.equations.density_rate_reads();
-        if self.overlapping() {
-            self.update_gradients();
-            let Self {
-                particles,
-                kernel,
-                h,
-                domain,
-                neighbors,
-                pairs,
-                outer,
-                halo,
-                engine,
-                equations,
-                ..
-            } = self;
-            let context = PairContext {
-                kernel: &*kernel,
-                h: *h,
-                neighbors: &*neighbors,
-                pairs: &*pairs,
-            };
-            match domain.distribution() {
-                Some(distribution) => {
-                    distribution.refresh_while(particles, fields, false, &mut |local| {
-                        engine.begin_density_rate(&*equations, &context, local)
-                    })
-                }
-                None => engine.begin_density_rate(&*equations, &context, particles),
-            }
-            let outer = Some((&*outer, &halo[..]));
-            return engine.end_density_rate(&*equations, &context, outer, particles, out);
-        }
-        self.refresh_halo(fields);
-        self.update_gradients();
-        let context = PairContext {
-            kernel: &self.kernel,
-            h: self.h,
-            neighbors: &self.neighbors,
-            pairs: &self.pairs,
-        };
-        let outer = self.overlap.then_some((&self.outer, &self.halo[..]));
-        self.engine
-            .begin_density_rate(&self.equations, &context, &self.particles);
-        self.engine
-            .end_density_rate(&self.equations, &context, outer, &self.particles, out)
+        system_rate!(
+            self,
+            out,
+            density_rate_reads,
+            begin_density_rate,
+            end_density_rate
+        )
     }
 
     fn velocity_rate(&mut self, out: &mut [[T; D]]) -> u64 {
-        let fields = self.equations.velocity_rate_reads();
-        if self.overlapping() {
-            self.update_gradients();
-            let Self {
-                particles,
-                kernel,
-                h,
-                domain,
-                neighbors,
-                pairs,
-                outer,
-                halo,
-                engine,
-                equations,
-                ..
-            } = self;
-            let context = PairContext {
-                kernel: &*kernel,
-                h: *h,
-                neighbors: &*neighbors,
-                pairs: &*pairs,
-            };
-            match domain.distribution() {
-                Some(distribution) => {
-                    distribution.refresh_while(particles, fields, false, &mut |local| {
-                        engine.begin_velocity_rate(&*equations, &context, local)
-                    })
-                }
-                None => engine.begin_velocity_rate(&*equations, &context, particles),
-            }
-            let outer = Some((&*outer, &halo[..]));
-            return engine.end_velocity_rate(&*equations, &context, outer, particles, out);
-        }
-        self.refresh_halo(fields);
-        self.update_gradients();
-        let context = PairContext {
-            kernel: &self.kernel,
-            h: self.h,
-            neighbors: &self.neighbors,
-            pairs: &self.pairs,
-        };
-        let outer = self.overlap.then_some((&self.outer, &self.halo[..]));
-        self.engine
-            .begin_velocity_rate(&self.equations, &context, &self.particles);
-        self.engine
-            .end_velocity_rate(&self.equations, &context, outer, &self.particles, out)
+        system_rate!(
+            self,
+            out,
+            velocity_rate_reads,
+            begin_velocity_rate,
+            end_velocity_rate
+        )
     }
 }
 
