@@ -496,6 +496,23 @@ macro_rules! check_shares {
     }};
 }
 
+/// `parts` with the initial fields `fields`, unforced, at `c0 dt / h = 0.3`, searched
+/// with a cell list.
+fn pulsed<const D: usize, E, B>(
+    mut parts: SceneParts<f64, D, E, B>,
+    fields: impl FnMut(&[f64; D]) -> (f64, [f64; D]),
+    h: f64,
+) -> SimulationBuilder<f64, D, CubicSpline, CellList, E, LeapFrog<f64, D>, NoSource, B>
+where
+    B: Domain<f64, D>,
+{
+    parts.set_fields(fields);
+    parts
+        .into_builder(NoSource, h, 0.3 * h / 340.0)
+        .unwrap()
+        .search(CellList::new())
+}
+
 #[test]
 fn scenes_generated_per_rank_match_the_serial_run_bitwise() {
     // A driven 2D strip, standard SPH.
@@ -541,33 +558,15 @@ fn scenes_generated_per_rank_match_the_serial_run_bitwise() {
         .unwrap()
     };
     let pulse3 = |x: &[f64; 3]| (pulse(x, [0.06, 0.03, 0.03], 0.02), [0.0; 3]);
-    let serial_cube = {
-        let mut parts = cube()
-            .parts(AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap())
-            .unwrap();
-        parts.set_fields(pulse3);
-        parts
-            .into_builder(NoSource, h, 0.3 * h / 340.0)
-            .unwrap()
-            .search(CellList::new())
-    };
+    let corrected = || AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap();
     check_shares!(
         3,
-        serial_cube,
-        |comm| {
-            let mut parts = cube()
-                .parts_on_rank(
-                    AdjointCorrectedAcoustics::new(1.2, 340.0).unwrap(),
-                    comm,
-                    5.0 * h,
-                )
-                .unwrap();
-            parts.set_fields(pulse3);
-            parts
-                .into_builder(NoSource, h, 0.3 * h / 340.0)
-                .unwrap()
-                .search(CellList::new())
-        },
+        pulsed(cube().parts(corrected()).unwrap(), pulse3, h),
+        |comm| pulsed(
+            cube().parts_on_rank(corrected(), comm, 5.0 * h).unwrap(),
+            pulse3,
+            h
+        ),
         1e-4
     );
     // A 2D box periodic along the slab axis, a pulse across the seam.
@@ -578,27 +577,16 @@ fn scenes_generated_per_rank_match_the_serial_run_bitwise() {
             .periodic([true, true])
     };
     let seam = |x: &[f64; 2]| (pulse(x, [0.02, 0.06], 0.03), [0.0; 2]);
-    let serial_ring = {
-        let mut parts = ring().parts(common::strict()).unwrap();
-        parts.set_fields(seam);
-        parts
-            .into_builder(NoSource, h, 0.3 * h / 340.0)
-            .unwrap()
-            .search(CellList::new())
-    };
     check_shares!(
         2,
-        serial_ring,
-        |comm| {
-            let mut parts = ring()
+        pulsed(ring().parts(common::strict()).unwrap(), seam, h),
+        |comm| pulsed(
+            ring()
                 .parts_on_rank(common::strict(), comm, 3.0 * h)
-                .unwrap();
-            parts.set_fields(seam);
-            parts
-                .into_builder(NoSource, h, 0.3 * h / 340.0)
-                .unwrap()
-                .search(CellList::new())
-        },
+                .unwrap(),
+            seam,
+            h
+        ),
         3e-4
     );
 }
